@@ -95,7 +95,7 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
             asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
             q0, np.zeros(nq), sched.initial_height, sched.initial_rate,
             sched.time, sched.axle, sched.height, sched.jump, sched.rate,
-            dt, n_out, BRACKET_FRACTION, MAX_CLUSTER, cache, state, -1,
+            dt, n_out, BRACKET_FRACTION, MAX_CLUSTER, cache, state, True,
             _NO_METRIC_ROW, _NO_METRICS, _METRIC_ACC, branch_start,
             *ev, *ex, counts, fail_time)
         if code in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):

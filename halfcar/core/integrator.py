@@ -6,7 +6,8 @@ regime's shortest period, over which the state moves by a cached exact map
 switching elements, extrema of outputs) is tested for a sign change of itself
 or of its derivative; only then is the exact local polynomial of the guard
 built and its first crossing located (:mod:`halfcar.core.locator`). The
-output points inside a bracket are filled by the cached one-step map. So the
+output points inside a bracket come from the cached powers of the one-step
+map (:mod:`halfcar.core.steps`). So the
 bracket, and with it what events are found, does not depend on the output
 step ``dt``. Road breakpoints are scheduled events at known times; a road
 jump passes an impulse through each element's damping.
@@ -19,8 +20,11 @@ import numpy as np
 
 from .jit import jit
 from .locator import first_crossing, poly_value, poly_value_slope
-from .regime import assemble_generator, fill_slot, offset_transform, regime_index
+from . import metrics as mt
+from .regime import (MAX_BRACKET_STEPS, assemble_generator, fill_metric_rows, fill_slot,
+                     offset_transform, regime_index)
 from .series import propagate_series, series_coefficients, series_order
+from .steps import apply_columns
 from . import status as st
 
 # Relative size below which a guard value or derivative counts as zero.
@@ -114,16 +118,18 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
                 at_zero = _at_zero(g, scale, rate, time_scale)
                 leave = g > 0.0 and not at_zero
                 if at_zero:
-                    if n_known < 3:
-                        _matvec(gen, v1, v2)
-                        _matvec(gen, v2, v3)
-                        n_known = 3
                     for order in range(3):
                         if order == 0:
                             d, sd = _dot_scale(row, v1)
                         elif order == 1:
+                            if n_known < 2:
+                                _matvec(gen, v1, v2)
+                                n_known = 2
                             d, sd = _dot_scale(row, v2)
                         else:
+                            if n_known < 3:
+                                _matvec(gen, v2, v3)
+                                n_known = 3
                             d, sd = _dot_scale(row, v3)
                         if d > _ZERO_TOL * sd:
                             leave = True
@@ -137,14 +143,6 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
         if not changed:
             return st.OK
     return st.BRANCH_UNSETTLED
-
-
-@jit
-def _write_output(k, z, n, out_state, mask):
-    """Output ``k`` (row ``k & mask``): the relative state ``[q~, q~']``."""
-    row = k & mask
-    for i in range(n):
-        out_state[row, i] = z[i]
 
 
 @jit
@@ -176,199 +174,6 @@ def _record_events(t, branch, old_branch, ev_t, ev_elem, ev_branch, n_ev, ring):
     return n_ev
 
 
-# Layout of the metric accumulator (see _accumulate_rows).
-_ACC_T3F, _ACC_X1, _ACC_X2, _ACC_T3R = 0, 1, 2, 3
-_ACC_EV_SUM, _ACC_EV_PEAK, _ACC_RES_SUM = 4, 5, 6
-_ACC_NF, _ACC_NR, _ACC_LAST_T, _ACC_LAST_P, _ACC_HAVE_LAST = 7, 8, 9, 10, 11
-_ACC_EV_COVER, _ACC_RES_COVER = 12, 13
-ACC_SIZE = 14
-#: Rows of a metrics ring: more than the longest bracket (64 output steps).
-RING_ROWS = 128
-
-
-@jit
-def new_metric_acc():
-    """A fresh metric accumulator (times NaN, sums 0)."""
-    acc = np.zeros(ACC_SIZE)
-    acc[_ACC_T3F] = np.nan
-    acc[_ACC_X1] = np.nan
-    acc[_ACC_X2] = np.nan
-    acc[_ACC_T3R] = np.nan
-    return acc
-
-
-@jit
-def _window_add(acc, i_sum, i_peak, i_cover, t0, p0, t1, p1, w0, w1):
-    """Trapezoid of ``p^2`` over ``[t0, t1]`` within the window ``[w0, w1]``,
-    the ends interpolated; peak ``|p|`` at the samples and window ends."""
-    a = max(t0, w0)
-    b = min(t1, w1)
-    if not b > a:
-        return
-    slope = (p1 - p0) / (t1 - t0)
-    pa = p0 + slope * (a - t0)
-    pb = p0 + slope * (b - t0)
-    acc[i_sum] += 0.5 * (b - a) * (pa * pa + pb * pb)
-    acc[i_cover] += b - a
-    if i_peak >= 0:
-        acc[i_peak] = max(acc[i_peak], abs(pa), abs(pb))
-
-
-@jit
-def _accumulate_rows(k0, k1, dt, out_state, mask, seg_t, seg_y, seg_s, offset,
-                     metric_row, params, acc):
-    """Feed outputs ``k0 .. k1-1`` to the flat-ride metric accumulator.
-
-    ``acc`` = ``[t3f, x1(t3f), x2(t3f), t3r, event sum p^2, event peak |p|,
-    residual sum p^2, front peaks, rear peaks, last t, last p, have last,
-    event cover, residual cover]`` with ``p = metric_row . [q, q', y]``.
-    The outputs are in the current road segment (the integrator calls this
-    right after writing them). Same rule as :func:`halfcar.metrics.window_rms`
-    (trapezoid, window ends interpolated).
-    """
-    nq, nr = offset.shape
-    n = 2 * nq
-    t3f = acc[_ACC_T3F]
-    have_t3f = t3f == t3f
-    ev0, ev1 = params[2], params[3]
-    res0 = t3f
-    res1 = t3f + params[4]
-    t_first = min(ev0, res0) if have_t3f else ev0
-    t_last = max(ev1, res1) if have_t3f else (np.inf if acc[_ACC_NF] < 3.0 else ev1)
-    # p in relative coordinates is m . s~ plus a road part affine in t within
-    # the segment: p_road = r0 + r1 t.
-    r0 = 0.0
-    r1 = 0.0
-    for j in range(nr):
-        cy = metric_row[n + j]
-        cs = 0.0
-        for i in range(nq):
-            cy += metric_row[i] * offset[i, j]
-            cs += metric_row[nq + i] * offset[i, j]
-        r0 += cy * (seg_y[j] - seg_s[j] * seg_t[j]) + cs * seg_s[j]
-        r1 += cy * seg_s[j]
-    have = acc[_ACC_HAVE_LAST] > 0.0
-    t_prev = acc[_ACC_LAST_T]
-    p_prev = acc[_ACC_LAST_P]
-    for k in range(k0, k1):
-        t = k * dt
-        if t + dt < t_first or (t > t_last and t_prev > t_last):
-            continue
-        row = k & mask
-        p = r0 + r1 * t
-        for i in range(n):
-            p += metric_row[i] * out_state[row, i]
-        if have and t > t_prev:
-            if ev0 <= t_prev and t <= ev1:
-                acc[_ACC_EV_SUM] += 0.5 * dt * (p_prev * p_prev + p * p)
-                acc[_ACC_EV_COVER] += t - t_prev
-                acc[_ACC_EV_PEAK] = max(acc[_ACC_EV_PEAK], abs(p))
-            else:
-                _window_add(acc, _ACC_EV_SUM, _ACC_EV_PEAK, _ACC_EV_COVER, t_prev,
-                            p_prev, t, p, ev0, ev1)
-            if have_t3f:
-                if res0 <= t_prev and t <= res1:
-                    acc[_ACC_RES_SUM] += 0.5 * dt * (p_prev * p_prev + p * p)
-                    acc[_ACC_RES_COVER] += t - t_prev
-                else:
-                    _window_add(acc, _ACC_RES_SUM, -1, _ACC_RES_COVER, t_prev, p_prev,
-                                t, p, res0, res1)
-        t_prev = t
-        p_prev = p
-        have = True
-    acc[_ACC_LAST_T] = t_prev
-    acc[_ACC_LAST_P] = p_prev
-    acc[_ACC_HAVE_LAST] = 1.0 if have else 0.0
-
-
-@jit
-def _fill_outputs(phi, z, k, dt, t_stop, out_state, mask):
-    """Outputs ``k, k+1, ...`` before ``t_stop`` by the one-step map from ``z``.
-
-    ``z`` is the state at output ``k - 1``. Within a bracket the road is
-    affine in time, so the forcing of step ``j`` is ``f0 + j f1``: each
-    output costs one ``n x n`` product. Output ``k`` goes to row ``k & mask``
-    (``mask = -1``: every row; ``2^m - 1``: a ring). Returns the next index.
-    """
-    n = out_state.shape[1]
-    if n == 4:
-        return _fill_outputs_4(phi, z, k, dt, t_stop, out_state, mask)
-    f0 = np.empty(n)
-    f1 = np.empty(n)
-    s = np.empty(n)
-    s_new = np.empty(n)
-    for i in range(n):
-        f0[i], f1[i] = _forcing(phi, z, i, n, dt)
-        s[i] = z[i]
-    step = 0.0
-    while k * dt < t_stop:
-        for i in range(n):
-            acc = f0[i] + step * f1[i]
-            for j in range(n):
-                acc += phi[i, j] * s[j]
-            s_new[i] = acc
-        row = k & mask
-        for i in range(n):
-            s[i] = s_new[i]
-            out_state[row, i] = s_new[i]
-        k += 1
-        step += 1.0
-    return k
-
-
-@jit
-def _forcing(phi, z, i, n, dt):
-    """Row ``i`` of the bracket forcing ``f0 + j f1`` (:func:`_fill_outputs`).
-
-    ``f0 = Phi_[y, y', 1] z_[y, y', 1]`` and ``f1 = Phi_y y' dt``; the road
-    part of ``z`` starts at ``n``.
-    """
-    size = z.shape[0]
-    nr = (size - 1 - n) // 2
-    f0 = 0.0
-    f1 = 0.0
-    for j in range(n, size):
-        f0 += phi[i, j] * z[j]
-    for j in range(nr):
-        f1 += phi[i, n + j] * z[n + nr + j]
-    return f0, f1 * dt
-
-
-@jit
-def _fill_outputs_4(phi, z, k, dt, t_stop, out_state, mask):
-    """:func:`_fill_outputs` unrolled for the 2-DOF car (``n = 4``).
-
-    The same sums in the same order (bit-identical results), with the map
-    and the state in registers: about 3x faster than the generic loop.
-    """
-    a0, b0 = _forcing(phi, z, 0, 4, dt)
-    a1, b1 = _forcing(phi, z, 1, 4, dt)
-    a2, b2 = _forcing(phi, z, 2, 4, dt)
-    a3, b3 = _forcing(phi, z, 3, 4, dt)
-    p00, p01, p02, p03 = phi[0, 0], phi[0, 1], phi[0, 2], phi[0, 3]
-    p10, p11, p12, p13 = phi[1, 0], phi[1, 1], phi[1, 2], phi[1, 3]
-    p20, p21, p22, p23 = phi[2, 0], phi[2, 1], phi[2, 2], phi[2, 3]
-    p30, p31, p32, p33 = phi[3, 0], phi[3, 1], phi[3, 2], phi[3, 3]
-    s0, s1, s2, s3 = z[0], z[1], z[2], z[3]
-    k_end = k
-    while k_end * dt < t_stop:
-        k_end += 1
-    step = 0.0
-    for kk in range(k, k_end):
-        n0 = a0 + step * b0 + p00 * s0 + p01 * s1 + p02 * s2 + p03 * s3
-        n1 = a1 + step * b1 + p10 * s0 + p11 * s1 + p12 * s2 + p13 * s3
-        n2 = a2 + step * b2 + p20 * s0 + p21 * s1 + p22 * s2 + p23 * s3
-        n3 = a3 + step * b3 + p30 * s0 + p31 * s1 + p32 * s2 + p33 * s3
-        s0, s1, s2, s3 = n0, n1, n2, n3
-        row = kk & mask
-        out_state[row, 0] = s0
-        out_state[row, 1] = s1
-        out_state[row, 2] = s2
-        out_state[row, 3] = s3
-        step += 1.0
-    return k_end
-
-
 # Ways to cross an interval.
 _BRACKET = 0   # cached map over a whole bracket of output steps
 _ONE_STEP = 1  # cached map over one output step
@@ -381,7 +186,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
               branch0, q0, qd0, road_y0, road_slope0,
               sch_t, sch_axle, sch_height, sch_jump, sch_slope,
               dt, n_out, bracket_fraction, max_cluster, cache,
-              out_state, out_mask, metric_row, metric_params, metric_acc,
+              out_state, keep_trajectory, metric_row, metric_params, metric_acc,
               branch_start,
               ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind,
               counts, fail_time):
@@ -431,21 +236,21 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         Regime cache from :func:`halfcar.core.regime.new_cache`, for this
         assembly, ``dt`` and ``bracket_fraction``; filled as regimes are met
         and reusable across runs.
-    out_state : ndarray, shape (n_out, 2 nq) or (2^m, 2 nq)
-        Written: ``[q - E y, q' - E y']`` at each output time (after any
-        jump); the caller adds back the road, known exactly.
-    out_mask : int
-        ``-1``: output ``k`` goes to row ``k``. ``2^m - 1``: to row
-        ``k & out_mask``, a ring (for metrics without a trajectory; the
-        event and extremum buffers are then rings too). A ring must hold
-        more rows than the longest bracket (:data:`MAX_BRACKET_STEPS`).
+    out_state : ndarray, shape (n_out, 2 nq), C-contiguous
+        Written when ``keep_trajectory``: ``[q - E y, q' - E y']`` at each
+        output time (after any jump); the caller adds back the road, known
+        exactly. Otherwise untouched (may have no rows).
+    keep_trajectory : bool
+        False for a metrics-only run: no trajectory, and the event and
+        extremum buffers are rings (the newest entries kept).
     metric_row : ndarray, shape (2 nq + nr,)
-        The metric's observable (pitch) on the absolute ``[q, q', y]``.
+        The metric's observable (pitch) on the absolute ``[q, q', y]``. A
+        regime cache serves one metric row.
     metric_params : ndarray, shape (6,)
         ``[front input time, rear input time, event window start, event
         window end, residual window length, on (1) / off (0)]`` (s).
     metric_acc : ndarray, shape (ACC_SIZE,)
-        Written when on: see :func:`_accumulate_rows` for the layout.
+        Written when on: see :func:`halfcar.core.metrics.new_metric_acc`.
     branch_start : ndarray of int, shape (ne,)
         Written: the branches at ``t = 0+``; later ones follow from the
         switching events.
@@ -474,7 +279,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     (slot_of, slot_regime, next_slot_box, slot_z, slot_phi_dt, slot_phi_br,
      slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-     slot_grow, slot_gdrow, slot_gser, slot_vser) = cache
+     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
+     slot_has_metric) = cache
     n_slots = slot_regime.shape[0]
 
     # Work arrays.
@@ -503,8 +309,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     seg_s = road_slope0.copy()
     branch = branch0.copy()
 
-    ring = out_mask != -1
-    metrics_on = metric_params[5] > 0.0
+    ring = not keep_trajectory
+    flat_out = out_state.reshape(out_state.size)
+    metrics_on = metric_params[mt.ON] > 0.0
+    pvals = np.zeros(MAX_BRACKET_STEPS)
     counts[0] = 0
     counts[1] = 0
     counts[2] = 0
@@ -524,6 +332,11 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     for o in range(n_obs):
         _rowmat(obs_row[o], tinv, rate_rows[o])
         _rowmat(obs_value_row[o], tinv, value_rows[o])
+    metric_rel = np.zeros(size)
+    if metrics_on:
+        metric_abs = np.zeros(size)
+        metric_abs[:metric_row.shape[0]] = metric_row
+        _rowmat(metric_abs, tinv, metric_rel)
 
     for i in range(nq):
         z[i] = q0[i]
@@ -618,6 +431,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     break
                 slot_of[rid] = slot
                 slot_regime[slot] = rid
+            if metrics_on and slot_has_metric[slot] == 0:
+                fill_metric_rows(slot, metric_rel, dt, cache)
             for gi in range(slot_ng[slot]):
                 g, scale = _dot_scale(slot_grow[slot, gi], z)
                 g_val[gi] = g
@@ -633,10 +448,12 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
         # ---- output at t when t is on the grid (after events at t) ----
         if t == k * dt:
-            _write_output(k, z, n, out_state, out_mask)
+            if keep_trajectory:
+                for i in range(n):
+                    out_state[k, i] = z[i]
             if metrics_on:
-                _accumulate_rows(k, k + 1, dt, out_state, out_mask, seg_t, seg_y,
-                                 seg_s, offset, metric_row, metric_params, metric_acc)
+                pvals[0], _ = _dot_scale(metric_rel, z)
+                mt.accumulate(k, 1, dt, pvals, metric_params, metric_acc)
             k += 1
             counts[2] = k
             if k >= n_out:
@@ -649,11 +466,19 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         on_grid = t == (k - 1) * dt
         mode = _SERIES
         t_end = min(t_grid, t_sched, t + slot_hmax[slot])
+        m_steps = 0
         if mb > 0 and on_grid:
-            if mb > 1 and k - 1 + mb <= n_out - 1 and t_sched >= (k - 1 + mb) * dt:
+            # As many output steps as the bracket, the record and the next
+            # road breakpoint allow.
+            m_steps = min(mb, n_out - k)
+            if (k - 1 + m_steps) * dt > t_sched:
+                m_steps = min(m_steps, max(int(t_sched / dt) - (k - 1), 0) + 1)
+                while m_steps > 0 and (k - 1 + m_steps) * dt > t_sched:
+                    m_steps -= 1
+            if m_steps > 1:
                 mode = _BRACKET
-                t_end = (k - 1 + mb) * dt
-            elif t_sched >= t_grid:
+                t_end = (k - 1 + m_steps) * dt
+            elif m_steps == 1:
                 mode = _ONE_STEP
                 t_end = t_grid
         h = t_end - t
@@ -663,7 +488,13 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             continue
 
         if mode == _BRACKET:
-            _apply_map(slot_phi_br[slot], z, z1, n)
+            if m_steps == mb:
+                _apply_map(slot_phi_br[slot], z, z1, n)
+            else:
+                # A shorter bracket (before a breakpoint, at the record's end).
+                apply_columns(slot_steps[slot], z, n * (m_steps - 1), n, z1, 0)
+                for i in range(n, size):
+                    z1[i] = z[i]
             order = slot_order[slot]
         elif mode == _ONE_STEP:
             _apply_map(slot_phi_dt[slot], z, z1, n)
@@ -705,8 +536,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 candidate = crossed or (g0 * d0 < 0.0 and d0 * d1 < 0.0)
             if not candidate:
                 continue
-            if not switching and ring and metrics_on and metric_acc[_ACC_NF] >= 3.0 \
-                    and metric_acc[_ACC_NR] >= 3.0:
+            if not switching and ring and metrics_on and metric_acc[mt.N_FRONT] >= 3.0 \
+                    and metric_acc[mt.N_REAR] >= 3.0:
                 continue  # a metrics-only run needs no extrema past the third peaks
             coef = gcoef[gi]
             series_coefficients(slot_gser[slot, gi], z, order, coef)
@@ -752,33 +583,31 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 ex_value[slot_ex] = value
                 ex_kind[slot_ex] = 1 if slope < 0.0 else -1
                 n_ex += 1
-                if metrics_on and o < 2:
-                    # The paper's third peaks, counted from each axle's input.
-                    if o == 0 and t + tau >= metric_params[0]:
-                        metric_acc[_ACC_NF] += 1.0
-                        if metric_acc[_ACC_NF] == 3.0:
-                            metric_acc[_ACC_T3F] = t + tau
-                            metric_acc[_ACC_X1] = value
-                            if n_obs > 1:
-                                series_coefficients(slot_vser[slot, 1], z, order, vcoef)
-                                metric_acc[_ACC_X2] = poly_value(vcoef, order, tau)
-                    elif o == 1 and t + tau >= metric_params[1]:
-                        metric_acc[_ACC_NR] += 1.0
-                        if metric_acc[_ACC_NR] == 3.0:
-                            metric_acc[_ACC_T3R] = t + tau
+                # The paper's third peaks, counted from each axle's input; the
+                # rear heave at the front's third peak for the sync error.
+                if metrics_on and o < 2 and mt.third_peak(
+                        metric_acc, metric_params, o, t + tau, value) and n_obs > 1:
+                    series_coefficients(slot_vser[slot, 1], z, order, vcoef)
+                    metric_acc[mt.X2] = poly_value(vcoef, order, tau)
             if status != st.OK:
                 break
 
         # ---- output points inside a bracket, before any switch ----
         k_bracket = k
         if mode == _BRACKET:
+            # Output j of the bracket (time (k_bracket - 1 + j) dt) is
+            # steps_j z; the last one is the bracket's end, written above.
             t_stop_out = t + tau_switch if fired >= 0 else t_end
-            k_old = k
-            k = _fill_outputs(slot_phi_dt[slot], z, k, dt, t_stop_out,
-                              out_state, out_mask)
-            if metrics_on:
-                _accumulate_rows(k_old, k, dt, out_state, out_mask, seg_t, seg_y,
-                                 seg_s, offset, metric_row, metric_params, metric_acc)
+            k_end = k
+            while k_end * dt < t_stop_out:
+                k_end += 1
+            m_out = k_end - k
+            if keep_trajectory and m_out > 0:
+                apply_columns(slot_steps[slot], z, 0, m_out * n, flat_out, k * n)
+            if metrics_on and mt.needed(k, k_end, dt, metric_params, metric_acc):
+                apply_columns(slot_metric[slot], z, 0, m_out, pvals, 0)
+                mt.accumulate(k, m_out, dt, pvals, metric_params, metric_acc)
+            k = k_end
             counts[2] = k
 
         if fired >= 0:
@@ -791,9 +620,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # From the last output before the event (at most dt back): a
                 # short series instead of one over the whole bracket.
                 t_last = (k - 1) * dt
-                row = (k - 1) & out_mask
-                for i in range(n):
-                    zs[i] = out_state[row, i]
+                apply_columns(slot_steps[slot], z, n * (k - k_bracket - 1), n, zs, 0)
                 for i in range(n, size):
                     zs[i] = z[i]
                 _road_state(t_last, seg_t, seg_y, seg_s, zs, nq, nr)

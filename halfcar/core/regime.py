@@ -22,6 +22,11 @@ from .expm import expm
 from .jit import jit
 from . import status as st
 from .series import row_series, series_order
+from .steps import power_rows, step_powers
+
+#: Longest bracket in output steps: the step-power block of a regime holds
+#: this many outputs.
+MAX_BRACKET_STEPS = 64
 
 
 @jit
@@ -145,7 +150,7 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     """
     (_, _, _, slot_z, slot_phi_dt, slot_phi_br, slot_mb, slot_hmax,
      slot_order, slot_ng, slot_gelem, slot_gtarget, slot_grow, slot_gdrow,
-     slot_gser, slot_vser) = cache
+     slot_gser, slot_vser, slot_steps, _, slot_has_metric) = cache
     nq = minv.shape[0]
     n = 2 * nq
     ne = elem_a.shape[0]
@@ -159,9 +164,9 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         h_max = bracket_fraction * 2.0 * np.pi / rho
     mb = 0
     if dt <= h_max:
-        # Capped so that a ring of outputs (metrics without a trajectory)
-        # always holds a whole bracket; a shorter bracket is still exact.
-        mb = int(min(h_max / dt, 64.0))
+        # Capped: the step-power block holds MAX_BRACKET_STEPS outputs; a
+        # shorter bracket is still exact.
+        mb = int(min(h_max / dt, float(MAX_BRACKET_STEPS)))
     h_series = min(h_max, dt) if mb == 0 else mb * dt
     order = series_order(rho * h_series)
     if order + 1 > slot_gser.shape[2]:
@@ -169,9 +174,12 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
     slot_order[slot] = order
+    slot_has_metric[slot] = 0
     if mb > 0:
         phi = expm(z_mat * dt)
         slot_phi_dt[slot, :, :] = phi[:n, :]
+        # The outputs inside a bracket; its end comes from the bracket map.
+        step_powers(phi, n, mb - 1, slot_steps[slot])
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
     # Active guards: the branch boundaries of every element, then observers.
@@ -203,6 +211,20 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     return st.OK
 
 
+@jit
+def fill_metric_rows(slot, metric_row, dt, cache):
+    """Cache the rows giving ``metric_row . z`` at each output of a bracket
+    of regime slot ``slot`` (in-kernel metrics: no trajectory kept).
+
+    A cache serves one metric row: the rows are computed once per slot.
+    """
+    slot_z, slot_mb, slot_metric, slot_has_metric = cache[3], cache[6], cache[17], cache[18]
+    if slot_mb[slot] > 1:
+        phi = expm(slot_z[slot] * dt)
+        power_rows(phi, metric_row, slot_mb[slot] - 1, slot_metric[slot])
+    slot_has_metric[slot] = 1
+
+
 #: Longest local series a cache slot holds (the bracket keeps it near 20).
 MAX_ORDER = 40
 
@@ -220,7 +242,10 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
     tuple
         ``(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt,
         slot_phi_br, slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem,
-        slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser)``.
+        slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser,
+        slot_steps, slot_metric, slot_has_metric)``: ``slot_steps`` the
+        step powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
+        rows at each output of a bracket (:func:`fill_metric_rows`).
     """
     n_regimes = 1
     for b in n_branch:
@@ -243,4 +268,7 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n_guards, size)),
             np.zeros((n_slots, n_guards, size)),
             np.zeros((n_slots, n_guards, MAX_ORDER + 1, size)),
-            np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)))
+            np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
+            np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
+            np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
+            np.zeros(n_slots, dtype=np.int64))

@@ -1,15 +1,17 @@
 """Parallel sweep driver: many designs x many speeds, metrics only.
 
 Each design (one car) runs every one of its speeds on one thread, sharing the
-design's regime cache across speeds; outputs go to a small ring and feed the
-in-kernel flat-ride metrics, so memory grows with the grid, not with the
-duration. The road schedule is built here per speed (rear delayed by l/v).
+design's regime cache across speeds; no trajectory is kept: the pitch at
+each output feeds the in-kernel flat-ride metrics, so memory grows with the
+grid, not with the duration. The road schedule is built here per speed
+(rear delayed by l/v).
 """
 
 import numpy as np
 from numba import prange
 
-from .integrator import RING_ROWS, integrate, new_metric_acc
+from .integrator import integrate
+from .metrics import new_metric_acc
 from .jit import jit
 from .regime import new_cache
 from .schedule import road_schedule
@@ -77,7 +79,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     p = keys.shape[0]
     for d in prange(n_designs):
         cache = new_cache(n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
-        ring = np.empty((RING_ROWS, 2 * nq))
+        no_trajectory = np.empty((0, 2 * nq))
         ev_t = np.empty(_EVENT_RING)
         ev_elem = np.empty(_EVENT_RING, dtype=np.int64)
         ev_branch = np.empty(_EVENT_RING, dtype=np.int64)
@@ -124,8 +126,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 br_imp[d], br_has_guard, br_guard_row, obs_row, obs_value_row,
                 offset[d], branch0, q0, qd0, init_h, init_r, sch_t[:ns],
                 sch_axle[:ns], sch_height[:ns], sch_jump[:ns], sch_rate[:ns],
-                dt, n_out, bracket_fraction, max_cluster, cache, ring,
-                RING_ROWS - 1, metric_row[d], params, macc, branch_start,
+                dt, n_out, bracket_fraction, max_cluster, cache, no_trajectory,
+                False, metric_row[d], params, macc, branch_start,
                 ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind,
                 counts, fail_time)
             status[d, j] = code
