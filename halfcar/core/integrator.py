@@ -312,7 +312,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     ring = not keep_trajectory
     flat_out = out_state.reshape(out_state.size)
     metrics_on = metric_params[mt.ON] > 0.0
-    pvals = np.zeros(MAX_BRACKET_STEPS)
+    # Pitch at the outputs of an interval: [0] the one at its start.
+    pvals = np.zeros(MAX_BRACKET_STEPS + 1)
+    pending = False  # pvals[0] holds output k - 1, not yet fed
     counts[0] = 0
     counts[1] = 0
     counts[2] = 0
@@ -452,11 +454,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 for i in range(n):
                     out_state[k, i] = z[i]
             if metrics_on:
+                # Fed with the interval's outputs (one call per interval).
                 pvals[0], _ = _dot_scale(metric_rel, z)
-                mt.accumulate(k, 1, dt, pvals, metric_params, metric_acc)
+                pending = True
             k += 1
             counts[2] = k
             if k >= n_out:
+                if pending:
+                    mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
                 break
 
         # ---- the next interval ----
@@ -484,6 +489,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         h = t_end - t
         if h <= 0.0:
             # A breakpoint exactly here: handled at the top of the loop.
+            if pending:
+                mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
+                pending = False
             t = t_end
             continue
 
@@ -604,11 +612,24 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             m_out = k_end - k
             if keep_trajectory and m_out > 0:
                 apply_columns(slot_steps[slot], z, 0, m_out * n, flat_out, k * n)
-            if metrics_on and mt.needed(k, k_end, dt, metric_params, metric_acc):
-                apply_columns(slot_metric[slot], z, 0, m_out, pvals, 0)
-                mt.accumulate(k, m_out, dt, pvals, metric_params, metric_acc)
+            if metrics_on and m_out > 0:
+                start = 0 if pending else 1
+                k_first = k - 1 + start
+                count = m_out + 1 - start
+                if mt.relevant(k_first, k_end, dt, metric_params, metric_acc):
+                    apply_columns(slot_metric[slot], z, 0, m_out, pvals, 1)
+                    mt.accumulate(k_first, count, dt, pvals[start:], metric_params,
+                                  metric_acc)
+                else:
+                    # Only the last sample, the left end of the next pair.
+                    apply_columns(slot_metric[slot], z, m_out - 1, 1, pvals, 1)
+                    mt.skip(k_end - 1, dt, pvals[1], metric_acc)
+                pending = False
             k = k_end
             counts[2] = k
+        if pending:
+            mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
+            pending = False
 
         if fired >= 0:
             # ---- a switching event inside the interval ----

@@ -51,81 +51,162 @@ def _window_part(t0, p0, t1, p1, w0, w1):
 
 
 @jit
-def _span(params, acc):
-    """First and last time (s) whose samples can still change the metrics."""
+def relevant(k0, k1, dt, params, acc):
+    """Whether the pairs of samples ending at outputs ``k0 .. k1-1`` (the
+    first one from the last sample seen) reach into a window.
+
+    Until the front's third peak is found the residual window is unknown,
+    but it starts after every output the integrator has passed, so no pair
+    seen so far reaches it; the pair across its start is formed later, from
+    the last sample seen (kept even when a batch is skipped).
+    """
+    lo = acc[LAST_T] if acc[HAVE_LAST] > 0.0 else k0 * dt
+    hi = (k1 - 1) * dt
+    if hi > params[EVENT_START] and lo < params[EVENT_STOP]:
+        return True
     t3f = acc[T3F]
-    ev0, ev1 = params[EVENT_START], params[EVENT_STOP]
-    if t3f == t3f:
-        return min(ev0, t3f), max(ev1, t3f + params[RESIDUAL_LENGTH])
-    # Until the front's third peak is known the residual window may start
-    # anywhere after the event window opens.
-    return ev0, np.inf if acc[N_FRONT] < 3.0 else ev1
+    return t3f == t3f and hi > t3f and lo < t3f + params[RESIDUAL_LENGTH]
 
 
 @jit
-def needed(k0, k1, dt, params, acc):
-    """Whether any of the outputs ``k0 .. k1-1`` would change the metrics."""
-    if k1 <= k0:
-        return False
-    t_first, t_last = _span(params, acc)
-    if k1 * dt < t_first:
-        return False  # the last one is more than dt before the span
-    return not (k0 * dt > t_last and acc[LAST_T] > t_last)
+def skip(k, dt, p, acc):
+    """Take output ``k`` (``p``) as the last sample seen without summing."""
+    acc[LAST_T] = k * dt
+    acc[LAST_P] = p
+    acc[HAVE_LAST] = 1.0
+
+
+@jit
+def _pair(t0, p0, t1, p1, w0, w1, half_dt):
+    """One trapezoid of ``p^2`` in the window ``[w0, w1]``: ``(sum, covered
+    time, peak)``; the peak of a pair inside the window is ``|p1|`` (its left
+    end was counted with the pair before)."""
+    if w0 <= t0 and t1 <= w1:
+        return half_dt * (p0 * p0 + p1 * p1), t1 - t0, abs(p1)
+    return _window_part(t0, p0, t1, p1, w0, w1)
+
+
+@jit
+def _window_run(pvals, lo, hi, k0, dt, w0, w1):
+    """The pairs ``(j-1, j)``, ``lo <= j <= hi``, of consecutive outputs
+    (output ``j`` at ``(k0 + j) dt``) in the window ``[w0, w1]``:
+    ``(sum, covered time, peak)``.
+
+    The pairs wholly inside form one run, summed with four partial sums (a
+    single sum would run at the latency of one add per output); only the
+    two pairs across the window's ends need :func:`_window_part`.
+    """
+    total, cover, peak = 0.0, 0.0, 0.0
+    if hi < lo:
+        return total, cover, peak
+    t_lo = (k0 + lo - 1) * dt
+    t_hi = (k0 + hi) * dt
+    if t_hi <= w0 or t_lo >= w1:
+        return total, cover, peak  # no pair reaches into the window
+    # ja: first pair whose left end is in (t >= w0); jb: last whose right
+    # end is (t <= w1). Estimated, then settled by the exact comparisons.
+    if t_lo >= w0:
+        ja = lo
+    else:
+        ja = int(min(max(w0 / dt - k0 + 1.0, lo - 1.0), hi + 1.0))
+        while ja > lo and (k0 + ja - 2) * dt >= w0:
+            ja -= 1
+        while ja <= hi and (k0 + ja - 1) * dt < w0:
+            ja += 1
+        ja = max(ja, lo)
+    if t_hi <= w1:
+        jb = hi
+    else:
+        jb = int(min(max(w1 / dt - k0, lo - 1.0), hi + 1.0))
+        while jb < hi and (k0 + jb + 1) * dt <= w1:
+            jb += 1
+        while jb >= lo and (k0 + jb) * dt > w1:
+            jb -= 1
+        jb = min(jb, hi)
+    if ja <= jb:
+        # Slices keep the indices provably non-negative: the loop vectorises.
+        run = pvals[ja:jb]
+        s0, s1, s2, s3 = 0.0, 0.0, 0.0, 0.0
+        m0, m1, m2, m3 = 0.0, 0.0, 0.0, 0.0
+        n4 = run.shape[0] // 4
+        for q in range(n4):
+            a = run[4 * q]
+            b = run[4 * q + 1]
+            c = run[4 * q + 2]
+            d = run[4 * q + 3]
+            a2, b2, c2, d2 = a * a, b * b, c * c, d * d
+            s0 += a2
+            s1 += b2
+            s2 += c2
+            s3 += d2
+            m0 = a2 if a2 > m0 else m0
+            m1 = b2 if b2 > m1 else m1
+            m2 = c2 if c2 > m2 else m2
+            m3 = d2 if d2 > m3 else m3
+        for i in range(4 * n4, run.shape[0]):
+            a2 = run[i] * run[i]
+            s0 += a2
+            m0 = a2 if a2 > m0 else m0
+        first, last = pvals[ja - 1], pvals[jb]
+        inner = (s0 + s1) + (s2 + s3)
+        total = 0.5 * dt * (first * first + last * last + 2.0 * inner)
+        cover = (k0 + jb) * dt - (k0 + ja - 1) * dt
+        peak = max(np.sqrt(max(max(m0, m1), max(m2, m3))), abs(last))
+    # The pairs across the ends (one pair if the window lies inside it).
+    for side in range(2):
+        j = ja - 1 if side == 0 else jb + 1
+        if j < lo or j > hi or (side == 1 and j == ja - 1):
+            continue
+        part, part_cover, part_peak = _window_part(
+            (k0 + j - 1) * dt, pvals[j - 1], (k0 + j) * dt, pvals[j], w0, w1)
+        if part_cover > 0.0:
+            total += part
+            cover += part_cover
+            peak = max(peak, part_peak)
+    return total, cover, peak
 
 
 @jit
 def accumulate(k0, count, dt, pvals, params, acc):
-    """Feed outputs ``k0 .. k0+count-1`` (``p = pvals[0 .. count-1]``).
-
-    Samples more than ``dt`` before the span that matters, and samples past
-    it once the last one fed is past it, are skipped: feeding them would not
-    change the sums.
-    """
+    """Feed outputs ``k0 .. k0+count-1`` (``p = pvals[0 .. count-1]``): the
+    pairs of consecutive samples, from the last one seen, in each window."""
     t3f = acc[T3F]
     have_t3f = t3f == t3f
     ev0, ev1 = params[EVENT_START], params[EVENT_STOP]
     res0 = t3f
     res1 = t3f + params[RESIDUAL_LENGTH]
-    t_first, t_last = _span(params, acc)
-    have = acc[HAVE_LAST] > 0.0
-    t_prev = acc[LAST_T]
-    p_prev = acc[LAST_P]
-    # Sums in locals: a chain through acc[] would run at memory latency.
-    ev_sum, ev_peak, ev_cover = acc[EV_SUM], acc[EV_PEAK], acc[EV_COVER]
-    res_sum, res_cover = acc[RES_SUM], acc[RES_COVER]
-    half_dt = 0.5 * dt
-    for j in range(count):
-        t = (k0 + j) * dt
-        if t + dt < t_first or (t > t_last and t_prev > t_last):
-            continue
-        p = pvals[j]
-        if have and t > t_prev:
-            if ev0 <= t_prev and t <= ev1:
-                ev_sum += half_dt * (p_prev * p_prev + p * p)
-                ev_cover += t - t_prev
-                ev_peak = max(ev_peak, abs(p))
-            else:
-                part, cover, peak = _window_part(t_prev, p_prev, t, p, ev0, ev1)
-                if cover > 0.0:
-                    ev_sum += part
-                    ev_cover += cover
-                    ev_peak = max(ev_peak, peak)
-            if have_t3f:
-                if res0 <= t_prev and t <= res1:
-                    res_sum += half_dt * (p_prev * p_prev + p * p)
-                    res_cover += t - t_prev
-                else:
-                    part, cover, _ = _window_part(t_prev, p_prev, t, p, res0, res1)
-                    res_sum += part
-                    res_cover += cover
-        t_prev = t
-        p_prev = p
-        have = True
-    acc[EV_SUM], acc[EV_PEAK], acc[EV_COVER] = ev_sum, ev_peak, ev_cover
-    acc[RES_SUM], acc[RES_COVER] = res_sum, res_cover
-    acc[LAST_T] = t_prev
-    acc[LAST_P] = p_prev
-    acc[HAVE_LAST] = 1.0 if have else 0.0
+    if acc[HAVE_LAST] > 0.0:
+        t_prev, p_prev = acc[LAST_T], acc[LAST_P]
+        t, p = k0 * dt, pvals[0]
+        half_dt = 0.5 * dt
+        part, cover, peak = _pair(t_prev, p_prev, t, p, ev0, ev1, half_dt)
+        if cover > 0.0:
+            acc[EV_SUM] += part
+            acc[EV_COVER] += cover
+            acc[EV_PEAK] = max(acc[EV_PEAK], peak)
+        if have_t3f:
+            part, cover, _ = _pair(t_prev, p_prev, t, p, res0, res1, half_dt)
+            acc[RES_SUM] += part
+            acc[RES_COVER] += cover
+    if count > 1:
+        part, cover, peak = _window_run(pvals, 1, count - 1, k0, dt, ev0, ev1)
+        acc[EV_SUM] += part
+        acc[EV_COVER] += cover
+        acc[EV_PEAK] = max(acc[EV_PEAK], peak)
+        if have_t3f:
+            part, cover, _ = _window_run(pvals, 1, count - 1, k0, dt, res0, res1)
+            acc[RES_SUM] += part
+            acc[RES_COVER] += cover
+    skip(k0 + count - 1, dt, pvals[count - 1], acc)
+
+
+@jit
+def feed(k0, count, dt, pvals, params, acc):
+    """:func:`accumulate` where :func:`relevant`, else :func:`skip` to the last."""
+    if relevant(k0, k0 + count, dt, params, acc):
+        accumulate(k0, count, dt, pvals, params, acc)
+    else:
+        skip(k0 + count - 1, dt, pvals[count - 1], acc)
 
 
 @jit
