@@ -96,10 +96,21 @@ def propagate_series(generator, state, tau, order, n_mech, out, tmp):
     for j in range(order, 0, -1):
         scale = tau / j
         for i in range(n_mech):
-            acc = 0.0
-            for col in range(size):
-                acc += generator[i, col] * out[col]
-            tmp[i] = acc
+            # Three partial sums: each Horner step waits on the one before,
+            # so the length of this chain of adds is the cost.
+            a0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            col = 0
+            while col + 3 <= size:
+                a0 += generator[i, col] * out[col]
+                a1 += generator[i, col + 1] * out[col + 1]
+                a2 += generator[i, col + 2] * out[col + 2]
+                col += 3
+            while col < size:
+                a0 += generator[i, col] * out[col]
+                col += 1
+            tmp[i] = (a0 + a1) + a2
         for i in range(n_mech):
             out[i] = state[i] + scale * tmp[i]
     for i in range(n_mech, size):
