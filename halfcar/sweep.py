@@ -11,6 +11,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from . import _validate as check
@@ -147,15 +148,21 @@ def _run_group(asms, vehicles, road, speeds, duration, dt, event_window,
     chunk = 64
     for lo in range(0, len(asms), chunk):
         hi = min(lo + chunk, len(asms))
-        kernel.sweep_designs(
-            tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
-            tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
-            tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, a0.obs_row,
-            a0.obs_value_row, tables["offset"][lo:hi], a0.nominal_branch,
-            metric_row[lo:hi], wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
-            keys, left, right, slope, road.start, duration, dt, BRACKET_FRACTION,
-            MAX_CLUSTER, event_window, residual_window, MAX_SLOTS, out[lo:hi],
-            status[lo:hi])
+        # Designs differ in cost (a stiffer rear switches more often): the
+        # threads take them one at a time, not in two fixed halves.
+        previous = numba.set_parallel_chunksize(1)
+        try:
+            kernel.sweep_designs(
+                tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
+                tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
+                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, a0.obs_row,
+                a0.obs_value_row, tables["offset"][lo:hi], a0.nominal_branch,
+                metric_row[lo:hi], wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
+                keys, left, right, slope, road.start, duration, dt, BRACKET_FRACTION,
+                MAX_CLUSTER, event_window, residual_window, MAX_SLOTS, out[lo:hi],
+                status[lo:hi])
+        finally:
+            numba.set_parallel_chunksize(previous)
         yield lo, hi
 
 

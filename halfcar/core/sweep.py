@@ -78,7 +78,14 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     n_out = int(np.floor(duration / dt * (1.0 + 1e-12))) + 1
     p = keys.shape[0]
     for d in prange(n_designs):
-        cache = new_cache(n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
+        # Thread-local copies: views of shared arrays would make both threads
+        # update the same reference counts (one cache line between cores).
+        t_minv, t_br_k, t_br_c = minv[d].copy(), br_k[d].copy(), br_c[d].copy()
+        t_br_imp, t_offset, t_metric = br_imp[d].copy(), offset[d].copy(), metric_row[d].copy()
+        t_elem_a, t_elem_b, t_n_branch = elem_a.copy(), elem_b.copy(), n_branch.copy()
+        t_br_f0, t_has_guard, t_guard_row = br_f0.copy(), br_has_guard.copy(), br_guard_row.copy()
+        t_obs_row, t_obs_value_row = obs_row.copy(), obs_value_row.copy()
+        cache = new_cache(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
         no_trajectory = np.empty((0, 2 * nq))
         ev_t = np.empty(_EVENT_RING)
         ev_elem = np.empty(_EVENT_RING, dtype=np.int64)
@@ -110,7 +117,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             for i in range(nq):
                 acc = 0.0
                 for m in range(nr):
-                    acc += offset[d, i, m] * init_h[m]
+                    acc += t_offset[i, m] * init_h[m]
                 q0[i] = acc
             front_start = road_start / v
             rear_start = (road_start + l) / v
@@ -122,12 +129,12 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             params[5] = 1.0
             macc = new_metric_acc()
             code = integrate(
-                minv[d], elem_a, elem_b, n_branch, br_k[d], br_c[d], br_f0,
-                br_imp[d], br_has_guard, br_guard_row, obs_row, obs_value_row,
-                offset[d], branch0, q0, qd0, init_h, init_r, sch_t[:ns],
+                t_minv, t_elem_a, t_elem_b, t_n_branch, t_br_k, t_br_c, t_br_f0,
+                t_br_imp, t_has_guard, t_guard_row, t_obs_row, t_obs_value_row,
+                t_offset, branch0, q0, qd0, init_h, init_r, sch_t[:ns],
                 sch_axle[:ns], sch_height[:ns], sch_jump[:ns], sch_rate[:ns],
                 dt, n_out, bracket_fraction, max_cluster, cache, no_trajectory,
-                False, metric_row[d], params, macc, branch_start,
+                False, t_metric, params, macc, branch_start,
                 ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind,
                 counts, fail_time)
             status[d, j] = code
