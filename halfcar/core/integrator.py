@@ -21,8 +21,8 @@ import numpy as np
 from .jit import jit
 from .locator import first_crossing, poly_value, poly_value_slope
 from . import metrics as mt
-from .regime import (MAX_BRACKET_STEPS, assemble_generator, fill_metric_rows, fill_slot,
-                     offset_transform, regime_index)
+from .regime import (MAX_BRACKET_STEPS, assemble_generator, fill_slot, offset_transform,
+                     regime_index)
 from .series import propagate_series, series_coefficients, series_order
 from .steps import apply_columns
 from . import status as st
@@ -279,8 +279,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     (slot_of, slot_regime, next_slot_box, slot_z, slot_phi_dt, slot_phi_br,
      slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
-     slot_has_metric) = cache
+     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric) = cache
     n_slots = slot_regime.shape[0]
 
     # Work arrays.
@@ -428,13 +427,11 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 status = fill_slot(slot, branch, minv, elem_a, elem_b, offset,
                                    br_k, br_c, br_f0, br_has_guard, guard_rows,
                                    rate_rows, value_rows, dt, bracket_fraction,
-                                   cache)
+                                   metric_rel, metrics_on, cache)
                 if status != st.OK:
                     break
                 slot_of[rid] = slot
                 slot_regime[slot] = rid
-            if metrics_on and slot_has_metric[slot] == 0:
-                fill_metric_rows(slot, metric_rel, dt, cache)
             for gi in range(slot_ng[slot]):
                 g, scale = _dot_scale(slot_grow[slot, gi], z)
                 g_val[gi] = g

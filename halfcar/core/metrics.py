@@ -80,9 +80,11 @@ def skip(k, dt, p, acc):
 def _pair(t0, p0, t1, p1, w0, w1, half_dt):
     """One trapezoid of ``p^2`` in the window ``[w0, w1]``: ``(sum, covered
     time, peak)``; the peak of a pair inside the window is ``|p1|`` (its left
-    end was counted with the pair before)."""
+    end was counted with the pair before, unless the window opens there)."""
     if w0 <= t0 and t1 <= w1:
-        return half_dt * (p0 * p0 + p1 * p1), t1 - t0, abs(p1)
+        # A window opening exactly at t0: no earlier pair reaches into it.
+        peak = max(abs(p1), abs(p0)) if t0 == w0 else abs(p1)
+        return half_dt * (p0 * p0 + p1 * p1), t1 - t0, peak
     return _window_part(t0, p0, t1, p1, w0, w1)
 
 
@@ -152,6 +154,8 @@ def _window_run(pvals, lo, hi, k0, dt, w0, w1):
         total = 0.5 * dt * (first * first + last * last + 2.0 * inner)
         cover = (k0 + jb) * dt - (k0 + ja - 1) * dt
         peak = max(np.sqrt(max(max(m0, m1), max(m2, m3))), abs(last))
+        if (k0 + ja - 1) * dt == w0:
+            peak = max(peak, abs(first))  # see _pair
     # The pairs across the ends (one pair if the window lies inside it).
     for side in range(2):
         j = ja - 1 if side == 0 else jb + 1

@@ -133,7 +133,7 @@ def spectral_radius(generator, n):
 @jit
 def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
               br_has_guard, br_guard_row, obs_row, obs_value_row,
-              dt, bracket_fraction, cache):
+              dt, bracket_fraction, metric_row, with_metric, cache):
     """Compute everything a regime needs and store it in cache slot ``slot``.
 
     All rows and the generator are in relative coordinates (guard and
@@ -145,12 +145,15 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     spectral radius): no sign change can hide inside it, whatever the
     output step. Where ``dt <= h_max`` the exact maps over one output step
     and over a bracket of ``mb = floor(h_max / dt)`` output steps are
-    cached; otherwise (``mb = 0``) the integrator takes series steps.
+    cached, with the step powers for the outputs inside a bracket and, if
+    ``with_metric``, the rows giving ``metric_row . z`` at those outputs (a
+    cache serves one metric row, or none); otherwise (``mb = 0``) the
+    integrator takes series steps.
     Returns a status code.
     """
     (_, _, _, slot_z, slot_phi_dt, slot_phi_br, slot_mb, slot_hmax,
      slot_order, slot_ng, slot_gelem, slot_gtarget, slot_grow, slot_gdrow,
-     slot_gser, slot_vser, slot_steps, _, slot_has_metric) = cache
+     slot_gser, slot_vser, slot_steps, slot_metric) = cache
     nq = minv.shape[0]
     n = 2 * nq
     ne = elem_a.shape[0]
@@ -174,12 +177,13 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
     slot_order[slot] = order
-    slot_has_metric[slot] = 0
     if mb > 0:
         phi = expm(z_mat * dt)
         slot_phi_dt[slot, :, :] = phi[:n, :]
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
+        if with_metric:
+            power_rows(phi, metric_row, mb - 1, slot_metric[slot])
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
     # Active guards: the branch boundaries of every element, then observers.
@@ -211,20 +215,6 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     return st.OK
 
 
-@jit
-def fill_metric_rows(slot, metric_row, dt, cache):
-    """Cache the rows giving ``metric_row . z`` at each output of a bracket
-    of regime slot ``slot`` (in-kernel metrics: no trajectory kept).
-
-    A cache serves one metric row: the rows are computed once per slot.
-    """
-    slot_z, slot_mb, slot_metric, slot_has_metric = cache[3], cache[6], cache[17], cache[18]
-    if slot_mb[slot] > 1:
-        phi = expm(slot_z[slot] * dt)
-        power_rows(phi, metric_row, slot_mb[slot] - 1, slot_metric[slot])
-    slot_has_metric[slot] = 1
-
-
 #: Longest local series a cache slot holds (the bracket keeps it near 20).
 MAX_ORDER = 40
 
@@ -243,9 +233,9 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         ``(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt,
         slot_phi_br, slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem,
         slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser,
-        slot_steps, slot_metric, slot_has_metric)``: ``slot_steps`` the
-        step powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
-        rows at each output of a bracket (:func:`fill_metric_rows`).
+        slot_steps, slot_metric)``: ``slot_steps`` the step powers
+        (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's rows at
+        each output of a bracket (:func:`fill_slot`).
     """
     n_regimes = 1
     for b in n_branch:
@@ -270,5 +260,4 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n_guards, MAX_ORDER + 1, size)),
             np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
-            np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
-            np.zeros(n_slots, dtype=np.int64))
+            np.zeros((n_slots, size, MAX_BRACKET_STEPS)))

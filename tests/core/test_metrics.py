@@ -10,7 +10,7 @@ differently).
 """
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from halfcar.core import metrics as mt
@@ -42,6 +42,9 @@ def feed(p, batches, params, t3f):
 @given(seed=st.integers(0, 2**31), batch=st.lists(st.integers(1, 64), min_size=1, max_size=8),
        ev0=st.floats(0.0, 1.0), ev_len=st.floats(0.0005, 1.9),
        t3f=st.floats(0.001, 0.99), res_len=st.floats(0.0005, 2.0))
+# A window opening exactly on a sample: its peak includes that sample.
+@example(seed=0, batch=[1], ev0=0.0, ev_len=0.001024, t3f=0.5, res_len=1.0)
+@example(seed=1, batch=[64], ev0=0.25, ev_len=0.5, t3f=0.5, res_len=1.0)
 def test_accumulator_equals_trajectory_metrics(seed, batch, ev0, ev_len, t3f, res_len):
     rng = np.random.default_rng(seed)
     t = np.arange(N) * DT
