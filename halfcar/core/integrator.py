@@ -146,6 +146,31 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
 
 
 @jit
+def _clearly_settled(grow, gdrow, gtarget, ng, z, time_scale):
+    """Whether every switching guard of a cached regime keeps the flow in,
+    by a margin far beyond the tolerances of :func:`select_branches`
+    (``g`` well below zero, or at zero with ``g'`` clearly negative).
+
+    A shortcut only: False sends the caller to :func:`select_branches`.
+    The margins (1e3 on the zero test, 1e-9 against 1e-12 on the rate) keep
+    it to cases that function decides the same way, away from round-off.
+    """
+    for gi in range(ng):
+        if gtarget[gi] < 0:
+            continue  # an observer
+        g, scale = _dot_scale(grow[gi], z)
+        rate, rate_scale = _dot_scale(gdrow[gi], z)
+        tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
+        if g < -1e3 * tol:
+            continue
+        # At zero (the event leaves g ~ ulp on either side) and moving in.
+        if abs(g) <= 0.5 * tol and rate < -1e-9 * rate_scale:
+            continue
+        return False
+    return True
+
+
+@jit
 def _apply_map(phi, z, out, n):
     """``out[:n] = phi z``, the rest of ``z`` carried (road set separately)."""
     size = z.shape[0]
@@ -657,12 +682,18 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             for e in range(ne):
                 old_branch[e] = branch[e]
             branch[slot_gelem[slot, fired]] = slot_gtarget[slot, fired]
-            status = select_branches(z, branch, minv, elem_a, elem_b, offset,
-                                     br_k, br_c, br_f0, br_has_guard,
-                                     guard_rows, zmat, v1, v2, v3, t + dt,
-                                     n_branch, slot_of, slot_z)
-            if status != st.OK:
-                break
+            # Usually the new regime is cached and the flow clearly stays in
+            # it: then its guard rows settle it; otherwise the full test.
+            target = slot_of[regime_index(branch, n_branch)]
+            if target < 0 or not _clearly_settled(
+                    slot_grow[target], slot_gdrow[target], slot_gtarget[target],
+                    slot_ng[target], z, t + dt):
+                status = select_branches(z, branch, minv, elem_a, elem_b, offset,
+                                         br_k, br_c, br_f0, br_has_guard,
+                                         guard_rows, zmat, v1, v2, v3, t + dt,
+                                         n_branch, slot_of, slot_z)
+                if status != st.OK:
+                    break
             n_ev = _record_events(t, branch, old_branch, ev_t, ev_elem,
                                   ev_branch, n_ev, ring)
             if n_ev < 0:
