@@ -17,22 +17,61 @@ _MAX_ITERATIONS = 200
 
 @jit
 def poly_value(c, order, tau):
-    """``sum_j c[j] tau^j`` (Horner)."""
-    acc = c[order]
-    for j in range(order - 1, -1, -1):
-        acc = acc * tau + c[j]
-    return acc
+    """``sum_j c[j] tau^j``: even and odd parts, ``E(y) + tau O(y)`` with
+    ``y = tau^2``, by two interleaved Horner chains of half the length (the
+    locator waits on each value, so the length of the chain is the cost)."""
+    if order < 3:
+        acc = c[order]
+        for j in range(order - 1, -1, -1):
+            acc = acc * tau + c[j]
+        return acc
+    y = tau * tau
+    m = order // 2
+    if order % 2 == 1:
+        e = c[2 * m]
+        o = c[2 * m + 1]
+        top = m - 1
+    else:
+        e = c[2 * m] * y + c[2 * m - 2]
+        o = c[2 * m - 1]
+        top = m - 2
+    for i in range(top, -1, -1):
+        e = e * y + c[2 * i]
+        o = o * y + c[2 * i + 1]
+    return e + tau * o
 
 
 @jit
 def poly_value_slope(c, order, tau):
-    """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``."""
-    value = c[order]
-    slope = 0.0
-    for j in range(order - 1, -1, -1):
-        slope = slope * tau + value
-        value = value * tau + c[j]
-    return value, slope
+    """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``: with
+    ``p = E(y) + tau O(y)``, ``p' = O(y) + 2 tau (E'(y) + tau O'(y))``."""
+    if order < 3:
+        value = c[order]
+        slope = 0.0
+        for j in range(order - 1, -1, -1):
+            slope = slope * tau + value
+            value = value * tau + c[j]
+        return value, slope
+    y = tau * tau
+    m = order // 2
+    de = 0.0
+    do = 0.0
+    if order % 2 == 1:
+        e = c[2 * m]
+        o = c[2 * m + 1]
+        top = m - 1
+    else:
+        e = c[2 * m]
+        de = e
+        e = e * y + c[2 * m - 2]
+        o = c[2 * m - 1]
+        top = m - 2
+    for i in range(top, -1, -1):
+        de = de * y + e
+        do = do * y + o
+        e = e * y + c[2 * i]
+        o = o * y + c[2 * i + 1]
+    return e + tau * o, o + 2.0 * tau * (de + tau * do)
 
 
 @jit
