@@ -541,7 +541,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         tau_switch = np.inf
         fired = -1
         any_obs = False
+        # A metrics-only run needs no extrema past the third peaks.
+        no_extrema = ring and metrics_on and metric_acc[mt.N_FRONT] >= 3.0 \
+            and metric_acc[mt.N_REAR] >= 3.0
         for gi in range(ng):
+            switching = slot_gtarget[slot, gi] >= 0
+            obs_tau[gi] = -1.0
+            if no_extrema and not switching:
+                continue
             grow = slot_grow[slot, gi]
             gdrow = slot_gdrow[slot, gi]
             g1 = 0.0
@@ -551,8 +558,6 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 d1 += gdrow[j] * z1[j]
             g1_val[gi] = g1
             g1_der[gi] = d1
-            obs_tau[gi] = -1.0
-            switching = slot_gtarget[slot, gi] >= 0
             g0 = g_val[gi]
             d0 = g_der[gi]
             crossed = g1 != 0.0 and g_side[gi] != 0.0 and \
@@ -566,9 +571,6 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 candidate = crossed or (g0 * d0 < 0.0 and d0 * d1 < 0.0)
             if not candidate:
                 continue
-            if not switching and ring and metrics_on and metric_acc[mt.N_FRONT] >= 3.0 \
-                    and metric_acc[mt.N_REAR] >= 3.0:
-                continue  # a metrics-only run needs no extrema past the third peaks
             coef = gcoef[gi]
             series_coefficients(slot_gser[slot, gi], z, order, coef)
             if zero_mark[gi]:
