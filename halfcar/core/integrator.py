@@ -304,7 +304,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     (slot_of, slot_regime, next_slot_box, slot_z, slot_phi_dt, slot_phi_br,
      slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric) = cache
+     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
+     slot_cols) = cache
     n_slots = slot_regime.shape[0]
 
     # Work arrays.
@@ -522,7 +523,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 _apply_map(slot_phi_br[slot], z, z1, n)
             else:
                 # A shorter bracket (before a breakpoint, at the record's end).
-                apply_columns(slot_steps[slot], z, n * (m_steps - 1), n, z1, 0)
+                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], n * (m_steps - 1), n,
+                              z1, 0)
                 for i in range(n, size):
                     z1[i] = z[i]
             order = slot_order[slot]
@@ -532,7 +534,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         else:
             order = min(slot_order[slot], series_order(
                 2.0 * np.pi * bracket_fraction * h / slot_hmax[slot]))
-            propagate_series(slot_z[slot], z, h, order, n, z1, v3)
+            propagate_series(slot_z[slot], z, h, order, n, slot_cols[slot, 2], z1, v3)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)
         cached = mode != _SERIES
 
@@ -635,18 +637,20 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 k_end += 1
             m_out = k_end - k
             if keep_trajectory and m_out > 0:
-                apply_columns(slot_steps[slot], z, 0, m_out * n, flat_out, k * n)
+                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], 0, m_out * n,
+                              flat_out, k * n)
             if metrics_on and m_out > 0:
                 start = 0 if pending else 1
                 k_first = k - 1 + start
                 count = m_out + 1 - start
                 if mt.relevant(k_first, k_end, dt, metric_params, metric_acc):
-                    apply_columns(slot_metric[slot], z, 0, m_out, pvals, 1)
+                    apply_columns(slot_metric[slot], z, slot_cols[slot, 1], 0, m_out, pvals, 1)
                     mt.accumulate(k_first, count, dt, pvals[start:], metric_params,
                                   metric_acc)
                 else:
                     # Only the last sample, the left end of the next pair.
-                    apply_columns(slot_metric[slot], z, m_out - 1, 1, pvals, 1)
+                    apply_columns(slot_metric[slot], z, slot_cols[slot, 1], m_out - 1, 1,
+                                  pvals, 1)
                     mt.skip(k_end - 1, dt, pvals[1], metric_acc)
                 pending = False
             k = k_end
@@ -665,18 +669,21 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # From the last output before the event (at most dt back): a
                 # short series instead of one over the whole bracket.
                 t_last = (k - 1) * dt
-                apply_columns(slot_steps[slot], z, n * (k - k_bracket - 1), n, zs, 0)
+                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], n * (k - k_bracket - 1),
+                              n, zs, 0)
                 for i in range(n, size):
                     zs[i] = z[i]
                 _road_state(t_last, seg_t, seg_y, seg_s, zs, nq, nr)
                 tau_last = t_event - t_last
                 short = min(order, series_order(
                     2.0 * np.pi * bracket_fraction * tau_last / slot_hmax[slot]))
-                propagate_series(slot_z[slot], zs, tau_last, short, n, z1, v3)
+                propagate_series(slot_z[slot], zs, tau_last, short, n, slot_cols[slot, 2],
+                                 z1, v3)
                 for i in range(size):
                     z[i] = z1[i]
             else:
-                propagate_series(slot_z[slot], z, tau_switch, order, n, z1, v3)
+                propagate_series(slot_z[slot], z, tau_switch, order, n, slot_cols[slot, 2],
+                                 z1, v3)
                 for i in range(size):
                     z[i] = z1[i]
             t = t_event

@@ -22,7 +22,7 @@ from .expm import expm
 from .jit import jit
 from . import status as st
 from .series import row_series, series_order
-from .steps import power_rows, step_powers
+from .steps import power_rows, step_powers, used_columns
 
 #: Longest bracket in output steps: the step-power block of a regime holds
 #: this many outputs.
@@ -153,7 +153,7 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     """
     (_, _, _, slot_z, slot_phi_dt, slot_phi_br, slot_mb, slot_hmax,
      slot_order, slot_ng, slot_gelem, slot_gtarget, slot_grow, slot_gdrow,
-     slot_gser, slot_vser, slot_steps, slot_metric) = cache
+     slot_gser, slot_vser, slot_steps, slot_metric, slot_cols) = cache
     nq = minv.shape[0]
     n = 2 * nq
     ne = elem_a.shape[0]
@@ -176,14 +176,22 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         return st.SERIES_TOO_LONG
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
+    # Columns the mechanical rows of Z use (the series skips the rest).
+    used = z_mat.shape[0]
+    while used > n and np.all(z_mat[:n, used - 1] == 0.0):
+        used -= 1
+    slot_cols[slot, 2] = used
     slot_order[slot] = order
     if mb > 0:
         phi = expm(z_mat * dt)
         slot_phi_dt[slot, :, :] = phi[:n, :]
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
+        slot_cols[slot, 0] = used_columns(slot_steps[slot], n * (mb - 1))
+        slot_cols[slot, 1] = z_mat.shape[0]
         if with_metric:
             power_rows(phi, metric_row, mb - 1, slot_metric[slot])
+            slot_cols[slot, 1] = used_columns(slot_metric[slot], mb - 1)
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
     # Active guards: the branch boundaries of every element, then observers.
@@ -233,9 +241,11 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         ``(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt,
         slot_phi_br, slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem,
         slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser,
-        slot_steps, slot_metric)``: ``slot_steps`` the step powers
-        (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's rows at
-        each output of a bracket (:func:`fill_slot`).
+        slot_steps, slot_metric, slot_cols)``: ``slot_steps`` the step
+        powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
+        rows at each output of a bracket (:func:`fill_slot`), ``slot_cols``
+        how many leading columns of each of the two, and of the mechanical
+        rows of ``slot_z``, are non-zero.
     """
     n_regimes = 1
     for b in n_branch:
@@ -260,4 +270,5 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n_guards, MAX_ORDER + 1, size)),
             np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
-            np.zeros((n_slots, size, MAX_BRACKET_STEPS)))
+            np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
+            np.full((n_slots, 3), size, dtype=np.int64))

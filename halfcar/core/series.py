@@ -81,14 +81,16 @@ def series_coefficients(rows, state, order, out):
 
 
 @jit
-def propagate_series(generator, state, tau, order, n_mech, out, tmp):
+def propagate_series(generator, state, tau, order, n_mech, n_cols, out, tmp):
     """The exact state ``out = exp(Z tau) z`` by the series (Horner form).
 
     Only for ``rho tau`` within a bracket, where the series is truncated
     below round-off. Only the first ``n_mech`` (mechanical) rows are summed:
     the rows below are road kinematics (``y' = rate``, ``rate' = 0``,
     ``1' = 0``) whose flow is exactly ``z_i + tau Z[i] . z``. ``tmp`` is
-    scratch of at least ``n_mech`` entries.
+    scratch of at least ``n_mech`` entries. The mechanical rows of ``Z`` are
+    zero beyond column ``n_cols`` (in relative coordinates the road drops
+    out of them): those columns are skipped, which changes no bit.
     """
     size = state.shape[0]
     for i in range(size):
@@ -102,12 +104,12 @@ def propagate_series(generator, state, tau, order, n_mech, out, tmp):
             a1 = 0.0
             a2 = 0.0
             col = 0
-            while col + 3 <= size:
+            while col + 3 <= n_cols:
                 a0 += generator[i, col] * out[col]
                 a1 += generator[i, col + 1] * out[col + 1]
                 a2 += generator[i, col + 2] * out[col + 2]
                 col += 3
-            while col < size:
+            while col < n_cols:
                 a0 += generator[i, col] * out[col]
                 col += 1
             tmp[i] = (a0 + a1) + a2

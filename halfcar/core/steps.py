@@ -67,8 +67,26 @@ def power_rows(phi, row, count, out):
 
 
 @jit
-def apply_columns(block, z, col0, width, out, out0):
-    """``out[out0 + r] = sum_c block[c, col0 + r] z[c]`` for ``r < width``.
+def used_columns(block, width):
+    """One past the last row ``c`` of ``block[:, :width]`` with a non-zero
+    entry (at least 3): the columns of ``z`` the product needs. In relative
+    coordinates the road drops out of the mechanical rows (every element
+    sees ``a E + b = 0``), so for the step powers this is ``2 nq``."""
+    used = block.shape[0]
+    while used > 3:
+        row = block[used - 1, :width]
+        for r in range(width):
+            if row[r] != 0.0:
+                return used
+        used -= 1
+    return used
+
+
+@jit
+def apply_columns(block, z, n_cols, col0, width, out, out0):
+    """``out[out0 + r] = sum_c block[c, col0 + r] z[c]`` for ``r < width``,
+    over the first ``n_cols >= 3`` columns (the rest of ``block`` is zero:
+    :func:`used_columns`; skipping them changes no bit).
 
     Columns are taken three at a time in a fixed order (results do not
     depend on ``width`` or on where the slice starts), and the inner loop
@@ -76,7 +94,7 @@ def apply_columns(block, z, col0, width, out, out0):
     slices keep the indices provably non-negative (no wraparound test,
     which would stop the vectorisation).
     """
-    size = z.shape[0]
+    size = n_cols
     dst = out[out0:out0 + width]
     p0 = block[0, col0:col0 + width]
     p1 = block[1, col0:col0 + width]
