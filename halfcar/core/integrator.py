@@ -171,12 +171,13 @@ def _clearly_settled(grow, gdrow, gtarget, ng, z, time_scale):
 
 
 @jit
-def _apply_map(phi, z, out, n):
-    """``out[:n] = phi z``, the rest of ``z`` carried (road set separately)."""
+def _apply_map(phi, z, out, n, n_cols):
+    """``out[:n] = phi z``, the rest of ``z`` carried (road set separately);
+    ``phi`` is zero beyond column ``n_cols``."""
     size = z.shape[0]
     for i in range(n):
         acc = 0.0
-        for j in range(size):
+        for j in range(n_cols):
             acc += phi[i, j] * z[j]
         out[i] = acc
     for i in range(n, size):
@@ -520,7 +521,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
         if mode == _BRACKET:
             if m_steps == mb:
-                _apply_map(slot_phi_br[slot], z, z1, n)
+                _apply_map(slot_phi_br[slot], z, z1, n, slot_cols[slot, 3])
             else:
                 # A shorter bracket (before a breakpoint, at the record's end).
                 apply_columns(slot_steps[slot], z, slot_cols[slot, 0], n * (m_steps - 1), n,
@@ -529,7 +530,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     z1[i] = z[i]
             order = slot_order[slot]
         elif mode == _ONE_STEP:
-            _apply_map(slot_phi_dt[slot], z, z1, n)
+            _apply_map(slot_phi_dt[slot], z, z1, n, slot_cols[slot, 3])
             order = slot_order[slot]
         else:
             order = min(slot_order[slot], series_order(

@@ -194,6 +194,12 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
             slot_cols[slot, 1] = used_columns(slot_metric[slot], mb - 1)
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
+        # Columns both maps use (their zero columns are the same).
+        used = z_mat.shape[0]
+        while used > n and np.all(slot_phi_br[slot, :, used - 1] == 0.0) \
+                and np.all(slot_phi_dt[slot, :, used - 1] == 0.0):
+            used -= 1
+        slot_cols[slot, 3] = used
     # Active guards: the branch boundaries of every element, then observers.
     g = 0
     for e in range(ne):
@@ -244,8 +250,8 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         slot_steps, slot_metric, slot_cols)``: ``slot_steps`` the step
         powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
         rows at each output of a bracket (:func:`fill_slot`), ``slot_cols``
-        how many leading columns of each of the two, and of the mechanical
-        rows of ``slot_z``, are non-zero.
+        how many leading columns of each of the two, of the mechanical
+        rows of ``slot_z``, and of the two maps are non-zero.
     """
     n_regimes = 1
     for b in n_branch:
@@ -271,4 +277,4 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
             np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
-            np.full((n_slots, 3), size, dtype=np.int64))
+            np.full((n_slots, 4), size, dtype=np.int64))
