@@ -176,30 +176,23 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         return st.SERIES_TOO_LONG
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
-    # Columns the mechanical rows of Z use (the series skips the rest).
-    used = z_mat.shape[0]
-    while used > n and np.all(z_mat[:n, used - 1] == 0.0):
-        used -= 1
-    slot_cols[slot, 2] = used
+    # Columns the mechanical rows use: the products skip the rest.
+    slot_cols[slot, 2] = used_columns(z_mat, n)
     slot_order[slot] = order
     if mb > 0:
         phi = expm(z_mat * dt)
         slot_phi_dt[slot, :, :] = phi[:n, :]
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
-        slot_cols[slot, 0] = used_columns(slot_steps[slot], n * (mb - 1))
+        slot_cols[slot, 0] = used_columns(slot_steps[slot].T, n * (mb - 1))
         slot_cols[slot, 1] = z_mat.shape[0]
         if with_metric:
             power_rows(phi, metric_row, mb - 1, slot_metric[slot])
-            slot_cols[slot, 1] = used_columns(slot_metric[slot], mb - 1)
+            slot_cols[slot, 1] = used_columns(slot_metric[slot].T, mb - 1)
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
-        # Columns both maps use (their zero columns are the same).
-        used = z_mat.shape[0]
-        while used > n and np.all(slot_phi_br[slot, :, used - 1] == 0.0) \
-                and np.all(slot_phi_dt[slot, :, used - 1] == 0.0):
-            used -= 1
-        slot_cols[slot, 3] = used
+        slot_cols[slot, 3] = max(used_columns(slot_phi_dt[slot], n),
+                                 used_columns(slot_phi_br[slot], n))
     # Active guards: the branch boundaries of every element, then observers.
     g = 0
     for e in range(ne):

@@ -67,16 +67,16 @@ def power_rows(phi, row, count, out):
 
 
 @jit
-def used_columns(block, width):
-    """One past the last row ``c`` of ``block[:, :width]`` with a non-zero
-    entry (at least 3): the columns of ``z`` the product needs. In relative
-    coordinates the road drops out of the mechanical rows (every element
-    sees ``a E + b = 0``), so for the step powers this is ``2 nq``."""
-    used = block.shape[0]
+def used_columns(mat, rows):
+    """One past the last column of ``mat[:rows]`` with a non-zero entry (at
+    least 3): the entries of ``z`` a product with those rows needs. In
+    relative coordinates the road drops out of the mechanical rows (every
+    element sees ``a E + b = 0``), so for the generator, the maps and the
+    step powers (``block.T``) this is usually ``2 nq``."""
+    used = mat.shape[1]
     while used > 3:
-        row = block[used - 1, :width]
-        for r in range(width):
-            if row[r] != 0.0:
+        for i in range(rows):
+            if mat[i, used - 1] != 0.0:
                 return used
         used -= 1
     return used
@@ -86,7 +86,7 @@ def used_columns(block, width):
 def apply_columns(block, z, n_cols, col0, width, out, out0):
     """``out[out0 + r] = sum_c block[c, col0 + r] z[c]`` for ``r < width``,
     over the first ``n_cols >= 3`` columns (the rest of ``block`` is zero:
-    :func:`used_columns`; skipping them changes no bit).
+    :func:`used_columns` of ``block.T``; skipping them changes no bit).
 
     Columns are taken three at a time in a fixed order (results do not
     depend on ``width`` or on where the slice starts), and the inner loop
