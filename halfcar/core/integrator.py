@@ -21,9 +21,10 @@ import numpy as np
 from .jit import jit
 from .locator import first_crossing, poly_value, poly_value_slope
 from . import metrics as mt
-from .regime import (MAX_BRACKET_STEPS, assemble_generator, fill_slot, offset_transform,
-                     regime_index)
-from .series import propagate_series, series_coefficients, series_order
+from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_METRIC, COLS_STEPS,
+                     MAX_BRACKET_STEPS, ORDER_BRACKET, ORDER_SHORT, assemble_generator,
+                     fill_slot, offset_transform, regime_index)
+from .series import propagate_series, series_coefficients
 from .steps import apply_columns
 from . import status as st
 
@@ -42,6 +43,19 @@ def _dot_scale(row, z):
     acc = 0.0
     scale = 0.0
     for i in range(z.shape[0]):
+        term = row[i] * z[i]
+        acc += term
+        scale += abs(term)
+    return acc, scale
+
+
+@jit
+def _dot_scale_n(row, z, n_cols):
+    """:func:`_dot_scale` over the first ``n_cols`` entries (``row`` is zero
+    beyond them)."""
+    acc = 0.0
+    scale = 0.0
+    for i in range(n_cols):
         term = row[i] * z[i]
         acc += term
         scale += abs(term)
@@ -146,7 +160,7 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
 
 
 @jit
-def _clearly_settled(grow, gdrow, gtarget, ng, z, time_scale):
+def _clearly_settled(grow, gdrow, gtarget, ng, gcols, z, time_scale):
     """Whether every switching guard of a cached regime keeps the flow in,
     by a margin far beyond the tolerances of :func:`select_branches`
     (``g`` well below zero, or at zero with ``g'`` clearly negative).
@@ -158,8 +172,8 @@ def _clearly_settled(grow, gdrow, gtarget, ng, z, time_scale):
     for gi in range(ng):
         if gtarget[gi] < 0:
             continue  # an observer
-        g, scale = _dot_scale(grow[gi], z)
-        rate, rate_scale = _dot_scale(gdrow[gi], z)
+        g, scale = _dot_scale_n(grow[gi], z, gcols[COLS_GUARD0 + gi])
+        rate, rate_scale = _dot_scale_n(gdrow[gi], z, gcols[COLS_GUARD0 + gi])
         tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
         if g < -1e3 * tol:
             continue
@@ -460,9 +474,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 slot_of[rid] = slot
                 slot_regime[slot] = rid
             for gi in range(slot_ng[slot]):
-                g, scale = _dot_scale(slot_grow[slot, gi], z)
+                g_cols = slot_cols[slot, COLS_GUARD0 + gi]
+                g, scale = _dot_scale_n(slot_grow[slot, gi], z, g_cols)
                 g_val[gi] = g
-                g_der[gi], _ = _dot_scale(slot_gdrow[slot, gi], z)
+                g_der[gi], _ = _dot_scale_n(slot_gdrow[slot, gi], z, g_cols)
                 zero_mark[gi] = _at_zero(g, scale, g_der[gi], t + dt)
                 # The side a guard is on; at zero, the side it moves to.
                 g_side[gi] = 0.0
@@ -521,21 +536,22 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
         if mode == _BRACKET:
             if m_steps == mb:
-                _apply_map(slot_phi_br[slot], z, z1, n, slot_cols[slot, 3])
+                _apply_map(slot_phi_br[slot], z, z1, n, slot_cols[slot, COLS_MAPS])
             else:
                 # A shorter bracket (before a breakpoint, at the record's end).
-                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], n * (m_steps - 1), n,
-                              z1, 0)
+                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS],
+                              n * (m_steps - 1), n, z1, 0)
                 for i in range(n, size):
                     z1[i] = z[i]
-            order = slot_order[slot]
+            order = slot_order[slot, ORDER_BRACKET]
         elif mode == _ONE_STEP:
-            _apply_map(slot_phi_dt[slot], z, z1, n, slot_cols[slot, 3])
-            order = slot_order[slot]
+            _apply_map(slot_phi_dt[slot], z, z1, n, slot_cols[slot, COLS_MAPS])
+            order = slot_order[slot, ORDER_BRACKET]
         else:
-            order = min(slot_order[slot], series_order(
-                2.0 * np.pi * bracket_fraction * h / slot_hmax[slot]))
-            propagate_series(slot_z[slot], z, h, order, n, slot_cols[slot, 2], z1, v3)
+            # At most one output step (or a whole sub-step where mb = 0).
+            order = slot_order[slot, ORDER_SHORT]
+            propagate_series(slot_z[slot], z, h, order, n, slot_cols[slot, COLS_GENERATOR],
+                             z1, v3)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)
         cached = mode != _SERIES
 
@@ -554,9 +570,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 continue
             grow = slot_grow[slot, gi]
             gdrow = slot_gdrow[slot, gi]
+            g_cols = slot_cols[slot, COLS_GUARD0 + gi]
             g1 = 0.0
             d1 = 0.0
-            for j in range(size):
+            for j in range(g_cols):
                 g1 += grow[j] * z1[j]
                 d1 += gdrow[j] * z1[j]
             g1_val[gi] = g1
@@ -575,7 +592,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             if not candidate:
                 continue
             coef = gcoef[gi]
-            series_coefficients(slot_gser[slot, gi], z, order, coef)
+            series_coefficients(slot_gser[slot, gi], z, order, g_cols, coef)
             if zero_mark[gi]:
                 coef[0] = 0.0
             tau = first_crossing(coef, order, h, 1 if switching else 0,
@@ -607,7 +624,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     status = st.EXTREMA_BUFFER_FULL
                     break
                 slot_ex = n_ex % ex_t.shape[0]
-                series_coefficients(slot_vser[slot, o], z, order, vcoef)
+                series_coefficients(slot_vser[slot, o], z, order, size, vcoef)
                 value = poly_value(vcoef, order, tau)
                 coef = gcoef[gi]  # the rate's series, computed for the location
                 rate, slope = poly_value_slope(coef, order, tau)
@@ -622,7 +639,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # rear heave at the front's third peak for the sync error.
                 if metrics_on and o < 2 and mt.third_peak(
                         metric_acc, metric_params, o, t + tau, value) and n_obs > 1:
-                    series_coefficients(slot_vser[slot, 1], z, order, vcoef)
+                    series_coefficients(slot_vser[slot, 1], z, order, size, vcoef)
                     metric_acc[mt.X2] = poly_value(vcoef, order, tau)
             if status != st.OK:
                 break
@@ -632,26 +649,34 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         if mode == _BRACKET:
             # Output j of the bracket (time (k_bracket - 1 + j) dt) is
             # steps_j z; the last one is the bracket's end, written above.
-            t_stop_out = t + tau_switch if fired >= 0 else t_end
-            k_end = k
-            while k_end * dt < t_stop_out:
-                k_end += 1
+            if fired >= 0:
+                # The first output at or after the switch: estimated, then
+                # settled by the same comparison (k dt grows with k).
+                t_stop_out = t + tau_switch
+                k_end = max(k, min(int(t_stop_out / dt), k + m_steps))
+                while k_end > k and (k_end - 1) * dt >= t_stop_out:
+                    k_end -= 1
+                while k_end * dt < t_stop_out:
+                    k_end += 1
+            else:
+                k_end = k - 1 + m_steps  # t_end is that output
             m_out = k_end - k
             if keep_trajectory and m_out > 0:
-                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], 0, m_out * n,
+                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS], 0, m_out * n,
                               flat_out, k * n)
             if metrics_on and m_out > 0:
                 start = 0 if pending else 1
                 k_first = k - 1 + start
                 count = m_out + 1 - start
                 if mt.relevant(k_first, k_end, dt, metric_params, metric_acc):
-                    apply_columns(slot_metric[slot], z, slot_cols[slot, 1], 0, m_out, pvals, 1)
+                    apply_columns(slot_metric[slot], z, slot_cols[slot, COLS_METRIC], 0, m_out,
+                                  pvals, 1)
                     mt.accumulate(k_first, count, dt, pvals[start:], metric_params,
                                   metric_acc)
                 else:
                     # Only the last sample, the left end of the next pair.
-                    apply_columns(slot_metric[slot], z, slot_cols[slot, 1], m_out - 1, 1,
-                                  pvals, 1)
+                    apply_columns(slot_metric[slot], z, slot_cols[slot, COLS_METRIC], m_out - 1,
+                                  1, pvals, 1)
                     mt.skip(k_end - 1, dt, pvals[1], metric_acc)
                 pending = False
             k = k_end
@@ -670,21 +695,19 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # From the last output before the event (at most dt back): a
                 # short series instead of one over the whole bracket.
                 t_last = (k - 1) * dt
-                apply_columns(slot_steps[slot], z, slot_cols[slot, 0], n * (k - k_bracket - 1),
-                              n, zs, 0)
+                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS],
+                              n * (k - k_bracket - 1), n, zs, 0)
                 for i in range(n, size):
                     zs[i] = z[i]
                 _road_state(t_last, seg_t, seg_y, seg_s, zs, nq, nr)
                 tau_last = t_event - t_last
-                short = min(order, series_order(
-                    2.0 * np.pi * bracket_fraction * tau_last / slot_hmax[slot]))
-                propagate_series(slot_z[slot], zs, tau_last, short, n, slot_cols[slot, 2],
-                                 z1, v3)
+                propagate_series(slot_z[slot], zs, tau_last, slot_order[slot, ORDER_SHORT], n,
+                                 slot_cols[slot, COLS_GENERATOR], z1, v3)
                 for i in range(size):
                     z[i] = z1[i]
             else:
-                propagate_series(slot_z[slot], z, tau_switch, order, n, slot_cols[slot, 2],
-                                 z1, v3)
+                propagate_series(slot_z[slot], z, tau_switch, order, n,
+                                 slot_cols[slot, COLS_GENERATOR], z1, v3)
                 for i in range(size):
                     z[i] = z1[i]
             t = t_event
@@ -697,7 +720,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             target = slot_of[regime_index(branch, n_branch)]
             if target < 0 or not _clearly_settled(
                     slot_grow[target], slot_gdrow[target], slot_gtarget[target],
-                    slot_ng[target], z, t + dt):
+                    slot_ng[target], slot_cols[target], z, t + dt):
                 status = select_branches(z, branch, minv, elem_a, elem_b, offset,
                                          br_k, br_c, br_f0, br_has_guard,
                                          guard_rows, zmat, v1, v2, v3, t + dt,

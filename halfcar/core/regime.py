@@ -28,6 +28,15 @@ from .steps import power_rows, step_powers, used_columns
 #: this many outputs.
 MAX_BRACKET_STEPS = 64
 
+# Columns of a slot's ``slot_cols`` row: how many leading entries of ``z``
+# each cached product needs (the rest of its rows are exactly zero).
+COLS_STEPS, COLS_METRIC, COLS_GENERATOR, COLS_MAPS = 0, 1, 2, 3
+#: ``slot_cols[slot, COLS_GUARD0 + g]``: guard ``g``'s rows (value, rate, series).
+COLS_GUARD0 = 4
+# Columns of ``slot_order``: the series order over a bracket, and over at
+# most one output step (the short steps to and from a switch).
+ORDER_BRACKET, ORDER_SHORT = 0, 1
+
 
 @jit
 def regime_index(branch, n_branch):
@@ -177,22 +186,25 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
     # Columns the mechanical rows use: the products skip the rest.
-    slot_cols[slot, 2] = used_columns(z_mat, n)
-    slot_order[slot] = order
+    slot_cols[slot, COLS_GENERATOR] = used_columns(z_mat, n)
+    slot_order[slot, ORDER_BRACKET] = order
+    # Off the grid (after a switch) a series step ends at the next output,
+    # at most dt on; with mb = 0 it is a whole sub-step, the order above.
+    slot_order[slot, ORDER_SHORT] = order if mb == 0 else series_order(rho * dt)
     if mb > 0:
         phi = expm(z_mat * dt)
         slot_phi_dt[slot, :, :] = phi[:n, :]
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
-        slot_cols[slot, 0] = used_columns(slot_steps[slot].T, n * (mb - 1))
-        slot_cols[slot, 1] = z_mat.shape[0]
+        slot_cols[slot, COLS_STEPS] = used_columns(slot_steps[slot].T, n * (mb - 1))
+        slot_cols[slot, COLS_METRIC] = z_mat.shape[0]
         if with_metric:
             power_rows(phi, metric_row, mb - 1, slot_metric[slot])
-            slot_cols[slot, 1] = used_columns(slot_metric[slot].T, mb - 1)
+            slot_cols[slot, COLS_METRIC] = used_columns(slot_metric[slot].T, mb - 1)
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
-        slot_cols[slot, 3] = max(used_columns(slot_phi_dt[slot], n),
-                                 used_columns(slot_phi_br[slot], n))
+        slot_cols[slot, COLS_MAPS] = max(used_columns(slot_phi_dt[slot], n),
+                                         used_columns(slot_phi_br[slot], n))
     # Active guards: the branch boundaries of every element, then observers.
     g = 0
     for e in range(ne):
@@ -217,6 +229,12 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
                 acc += slot_grow[slot, i, j] * z_mat[j, col]
             slot_gdrow[slot, i, col] = acc
         row_series(slot_grow[slot, i], z_mat, order, slot_gser[slot, i])
+        # A damper's rate row needs the mechanical state only; an observer's
+        # (absolute heave) also the road rates.
+        slot_cols[slot, COLS_GUARD0 + i] = max(
+            used_columns(slot_grow[slot, i:i + 1], 1),
+            used_columns(slot_gdrow[slot, i:i + 1], 1),
+            used_columns(slot_gser[slot, i], order + 1))
     for o in range(n_obs):
         row_series(obs_value_row[o], z_mat, order, slot_vser[slot, o])
     return st.OK
@@ -244,7 +262,9 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
         rows at each output of a bracket (:func:`fill_slot`), ``slot_cols``
         how many leading columns of each of the two, of the mechanical
-        rows of ``slot_z``, and of the two maps are non-zero.
+        rows of ``slot_z``, of the two maps and of each guard's rows are
+        non-zero (``COLS_*``), ``slot_order`` the series orders over a
+        bracket and over one output step (``ORDER_*``).
     """
     n_regimes = 1
     for b in n_branch:
@@ -260,7 +280,7 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n, size)),
             np.zeros(n_slots, dtype=np.int64),
             np.zeros(n_slots),
-            np.zeros(n_slots, dtype=np.int64),
+            np.zeros((n_slots, 2), dtype=np.int64),
             np.zeros(n_slots, dtype=np.int64),
             np.zeros((n_slots, n_guards), dtype=np.int64),
             np.zeros((n_slots, n_guards), dtype=np.int64),
@@ -270,4 +290,4 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
             np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
-            np.full((n_slots, 4), size, dtype=np.int64))
+            np.full((n_slots, COLS_GUARD0 + n_guards), size, dtype=np.int64))

@@ -70,12 +70,12 @@ def row_series(row, generator, order, out):
 
 
 @jit
-def series_coefficients(rows, state, order, out):
-    """Polynomial coefficients ``out[j] = rows[j] . z`` for ``j = 0 .. order``."""
-    size = state.shape[0]
+def series_coefficients(rows, state, order, n_cols, out):
+    """Polynomial coefficients ``out[j] = rows[j] . z`` for ``j = 0 .. order``,
+    over the first ``n_cols`` entries (the rows are zero beyond them)."""
     for j in range(order + 1):
         acc = 0.0
-        for i in range(size):
+        for i in range(n_cols):
             acc += rows[j, i] * state[i]
         out[j] = acc
 
