@@ -24,7 +24,7 @@ from . import metrics as mt
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_METRIC, COLS_STEPS,
                      MAX_BRACKET_STEPS, ORDER_BRACKET, ORDER_SHORT, assemble_generator,
                      fill_slot, offset_transform, regime_index)
-from .series import propagate_series, series_coefficients
+from .series import ROW_STRIDE, propagate_series, series_coefficients
 from .steps import apply_columns
 from . import status as st
 
@@ -50,13 +50,17 @@ def _dot_scale(row, z):
 
 
 @jit
-def _dot_scale_n(row, z, n_cols):
-    """:func:`_dot_scale` over the first ``n_cols`` entries (``row`` is zero
-    beyond them)."""
+def _dot_scale_slot(rows, slot, g, z, n_cols):
+    """:func:`_dot_scale` of the cached row ``rows[slot, g]`` over its first
+    ``n_cols`` entries (it is zero beyond them).
+
+    Cached rows are indexed in place throughout the loop: an array view
+    made there costs two atomic reference-count updates each time.
+    """
     acc = 0.0
     scale = 0.0
     for i in range(n_cols):
-        term = row[i] * z[i]
+        term = rows[slot, g, i] * z[i]
         acc += term
         scale += abs(term)
     return acc, scale
@@ -160,7 +164,8 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
 
 
 @jit
-def _clearly_settled(grow, gdrow, gtarget, ng, gcols, z, time_scale):
+def _clearly_settled(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot, z,
+                     time_scale):
     """Whether every switching guard of a cached regime keeps the flow in,
     by a margin far beyond the tolerances of :func:`select_branches`
     (``g`` well below zero, or at zero with ``g'`` clearly negative).
@@ -169,11 +174,12 @@ def _clearly_settled(grow, gdrow, gtarget, ng, gcols, z, time_scale):
     The margins (1e3 on the zero test, 1e-9 against 1e-12 on the rate) keep
     it to cases that function decides the same way, away from round-off.
     """
-    for gi in range(ng):
-        if gtarget[gi] < 0:
+    for gi in range(slot_ng[slot]):
+        if slot_gtarget[slot, gi] < 0:
             continue  # an observer
-        g, scale = _dot_scale_n(grow[gi], z, gcols[COLS_GUARD0 + gi])
-        rate, rate_scale = _dot_scale_n(gdrow[gi], z, gcols[COLS_GUARD0 + gi])
+        n_cols = slot_cols[slot, COLS_GUARD0 + gi]
+        g, scale = _dot_scale_slot(slot_grow, slot, gi, z, n_cols)
+        rate, rate_scale = _dot_scale_slot(slot_gdrow, slot, gi, z, n_cols)
         tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
         if g < -1e3 * tol:
             continue
@@ -185,14 +191,14 @@ def _clearly_settled(grow, gdrow, gtarget, ng, gcols, z, time_scale):
 
 
 @jit
-def _apply_map(phi, z, out, n, n_cols):
-    """``out[:n] = phi z``, the rest of ``z`` carried (road set separately);
-    ``phi`` is zero beyond column ``n_cols``."""
+def _apply_map(maps, slot, z, out, n, n_cols):
+    """``out[:n] = phi z`` with ``phi = maps[slot]``, the rest of ``z``
+    carried (road set separately); ``phi`` is zero beyond column ``n_cols``."""
     size = z.shape[0]
     for i in range(n):
         acc = 0.0
         for j in range(n_cols):
-            acc += phi[i, j] * z[j]
+            acc += maps[slot, i, j] * z[j]
         out[i] = acc
     for i in range(n, size):
         out[i] = z[i]
@@ -331,9 +337,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     v1 = np.zeros(size)
     v2 = np.zeros(size)
     v3 = np.zeros(size)
-    gcoef = np.zeros((n_guard_max, _MAX_ORDER + 1))
+    coef = np.zeros(_MAX_ORDER + 1)
     vcoef = np.zeros(_MAX_ORDER + 1)
     work = np.zeros(_MAX_ORDER + 1)
+    series_tmp = np.zeros(ROW_STRIDE * n)
     g_val = np.zeros(n_guard_max)
     g_der = np.zeros(n_guard_max)
     g1_val = np.zeros(n_guard_max)
@@ -475,9 +482,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 slot_regime[slot] = rid
             for gi in range(slot_ng[slot]):
                 g_cols = slot_cols[slot, COLS_GUARD0 + gi]
-                g, scale = _dot_scale_n(slot_grow[slot, gi], z, g_cols)
+                g, scale = _dot_scale_slot(slot_grow, slot, gi, z, g_cols)
                 g_val[gi] = g
-                g_der[gi], _ = _dot_scale_n(slot_gdrow[slot, gi], z, g_cols)
+                g_der[gi], _ = _dot_scale_slot(slot_gdrow, slot, gi, z, g_cols)
                 zero_mark[gi] = _at_zero(g, scale, g_der[gi], t + dt)
                 # The side a guard is on; at zero, the side it moves to.
                 g_side[gi] = 0.0
@@ -536,22 +543,22 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
         if mode == _BRACKET:
             if m_steps == mb:
-                _apply_map(slot_phi_br[slot], z, z1, n, slot_cols[slot, COLS_MAPS])
+                _apply_map(slot_phi_br, slot, z, z1, n, slot_cols[slot, COLS_MAPS])
             else:
                 # A shorter bracket (before a breakpoint, at the record's end).
-                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS],
+                apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS],
                               n * (m_steps - 1), n, z1, 0)
                 for i in range(n, size):
                     z1[i] = z[i]
             order = slot_order[slot, ORDER_BRACKET]
         elif mode == _ONE_STEP:
-            _apply_map(slot_phi_dt[slot], z, z1, n, slot_cols[slot, COLS_MAPS])
+            _apply_map(slot_phi_dt, slot, z, z1, n, slot_cols[slot, COLS_MAPS])
             order = slot_order[slot, ORDER_BRACKET]
         else:
             # At most one output step (or a whole sub-step where mb = 0).
             order = slot_order[slot, ORDER_SHORT]
-            propagate_series(slot_z[slot], z, h, order, n, slot_cols[slot, COLS_GENERATOR],
-                             z1, v3)
+            propagate_series(slot_vser, slot, n_obs, z, h, order, n,
+                             slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)
         cached = mode != _SERIES
 
@@ -568,14 +575,12 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             obs_tau[gi] = -1.0
             if no_extrema and not switching:
                 continue
-            grow = slot_grow[slot, gi]
-            gdrow = slot_gdrow[slot, gi]
             g_cols = slot_cols[slot, COLS_GUARD0 + gi]
             g1 = 0.0
             d1 = 0.0
             for j in range(g_cols):
-                g1 += grow[j] * z1[j]
-                d1 += gdrow[j] * z1[j]
+                g1 += slot_grow[slot, gi, j] * z1[j]
+                d1 += slot_gdrow[slot, gi, j] * z1[j]
             g1_val[gi] = g1
             g1_der[gi] = d1
             g0 = g_val[gi]
@@ -591,8 +596,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 candidate = crossed or (g0 * d0 < 0.0 and d0 * d1 < 0.0)
             if not candidate:
                 continue
-            coef = gcoef[gi]
-            series_coefficients(slot_gser[slot, gi], z, order, g_cols, coef)
+            series_coefficients(slot_gser, slot, gi, z, order, g_cols, coef, 0)
             if zero_mark[gi]:
                 coef[0] = 0.0
             tau = first_crossing(coef, order, h, 1 if switching else 0,
@@ -624,9 +628,13 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     status = st.EXTREMA_BUFFER_FULL
                     break
                 slot_ex = n_ex % ex_t.shape[0]
-                series_coefficients(slot_vser[slot, o], z, order, size, vcoef)
+                series_coefficients(slot_vser, slot, o, z, order, size, vcoef, 0)
                 value = poly_value(vcoef, order, tau)
-                coef = gcoef[gi]  # the rate's series, computed for the location
+                # The rate's series again (cheaper than keeping one per guard).
+                series_coefficients(slot_gser, slot, gi, z, order,
+                                    slot_cols[slot, COLS_GUARD0 + gi], coef, 0)
+                if zero_mark[gi]:
+                    coef[0] = 0.0
                 rate, slope = poly_value_slope(coef, order, tau)
                 if slope == 0.0:
                     slope = -poly_value(coef, order, 0.5 * tau)
@@ -639,7 +647,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # rear heave at the front's third peak for the sync error.
                 if metrics_on and o < 2 and mt.third_peak(
                         metric_acc, metric_params, o, t + tau, value) and n_obs > 1:
-                    series_coefficients(slot_vser[slot, 1], z, order, size, vcoef)
+                    series_coefficients(slot_vser, slot, 1, z, order, size, vcoef, 0)
                     metric_acc[mt.X2] = poly_value(vcoef, order, tau)
             if status != st.OK:
                 break
@@ -662,20 +670,21 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 k_end = k - 1 + m_steps  # t_end is that output
             m_out = k_end - k
             if keep_trajectory and m_out > 0:
-                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS], 0, m_out * n,
+                apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS], 0, m_out * n,
                               flat_out, k * n)
             if metrics_on and m_out > 0:
+                # The batch starts with the pending sample, if any (no view
+                # of pvals: a view passed on costs atomic reference counts).
                 start = 0 if pending else 1
                 k_first = k - 1 + start
                 count = m_out + 1 - start
                 if mt.relevant(k_first, k_end, dt, metric_params, metric_acc):
-                    apply_columns(slot_metric[slot], z, slot_cols[slot, COLS_METRIC], 0, m_out,
-                                  pvals, 1)
-                    mt.accumulate(k_first, count, dt, pvals[start:], metric_params,
-                                  metric_acc)
+                    apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], 0, m_out,
+                                  pvals, 1 - start)
+                    mt.accumulate(k_first, count, dt, pvals, metric_params, metric_acc)
                 else:
                     # Only the last sample, the left end of the next pair.
-                    apply_columns(slot_metric[slot], z, slot_cols[slot, COLS_METRIC], m_out - 1,
+                    apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], m_out - 1,
                                   1, pvals, 1)
                     mt.skip(k_end - 1, dt, pvals[1], metric_acc)
                 pending = False
@@ -695,19 +704,20 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 # From the last output before the event (at most dt back): a
                 # short series instead of one over the whole bracket.
                 t_last = (k - 1) * dt
-                apply_columns(slot_steps[slot], z, slot_cols[slot, COLS_STEPS],
+                apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS],
                               n * (k - k_bracket - 1), n, zs, 0)
                 for i in range(n, size):
                     zs[i] = z[i]
                 _road_state(t_last, seg_t, seg_y, seg_s, zs, nq, nr)
                 tau_last = t_event - t_last
-                propagate_series(slot_z[slot], zs, tau_last, slot_order[slot, ORDER_SHORT], n,
-                                 slot_cols[slot, COLS_GENERATOR], z1, v3)
+                propagate_series(slot_vser, slot, n_obs, zs, tau_last,
+                                 slot_order[slot, ORDER_SHORT], n,
+                                 slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
                 for i in range(size):
                     z[i] = z1[i]
             else:
-                propagate_series(slot_z[slot], z, tau_switch, order, n,
-                                 slot_cols[slot, COLS_GENERATOR], z1, v3)
+                propagate_series(slot_vser, slot, n_obs, z, tau_switch, order, n,
+                                 slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
                 for i in range(size):
                     z[i] = z1[i]
             t = t_event
@@ -719,8 +729,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # it: then its guard rows settle it; otherwise the full test.
             target = slot_of[regime_index(branch, n_branch)]
             if target < 0 or not _clearly_settled(
-                    slot_grow[target], slot_gdrow[target], slot_gtarget[target],
-                    slot_ng[target], slot_cols[target], z, t + dt):
+                    slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
+                    t + dt):
                 status = select_branches(z, branch, minv, elem_a, elem_b, offset,
                                          br_k, br_c, br_f0, br_has_guard,
                                          guard_rows, zmat, v1, v2, v3, t + dt,

@@ -134,7 +134,8 @@ def first_crossing(c, order, h, direction, zero_start, work):
     Parameters
     ----------
     c : ndarray, shape (>= order + 1,)
-        Series coefficients of ``g`` at the start of the sub-step.
+        Series coefficients of ``g`` at the start of the sub-step; used as
+        scratch (overwritten where ``g(0) = 0``).
     order : int
         Highest power.
     h : float
@@ -163,7 +164,12 @@ def first_crossing(c, order, h, direction, zero_start, work):
         while shift < order and c[shift] == 0.0:
             shift += 1
     p_order = order - shift
-    p = c[shift:]
+    # Divide by tau^shift in place (``c`` is the caller's scratch): a view
+    # c[shift:] passed on would cost atomic reference counting each call.
+    if shift > 0:
+        for j in range(p_order + 1):
+            c[j] = c[j + shift]
+    p = c
     p0 = p[0]
     if p0 == 0.0:
         return -1.0

@@ -237,6 +237,12 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
             used_columns(slot_gser[slot, i], order + 1))
     for o in range(n_obs):
         row_series(obs_value_row[o], z_mat, order, slot_vser[slot, o])
+    # The mechanical state entries themselves, for the short series steps.
+    unit = np.zeros(size)
+    for i in range(n):
+        unit[:] = 0.0
+        unit[i] = 1.0
+        row_series(unit, z_mat, order, slot_vser[slot, n_obs + i])
     return st.OK
 
 
@@ -260,7 +266,9 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser,
         slot_steps, slot_metric, slot_cols)``: ``slot_steps`` the step
         powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
-        rows at each output of a bracket (:func:`fill_slot`), ``slot_cols``
+        rows at each output of a bracket (:func:`fill_slot`), ``slot_vser``
+        the series rows of each observer's value, then of each mechanical
+        state entry (:func:`halfcar.core.series.propagate_series`), ``slot_cols``
         how many leading columns of each of the two, of the mechanical
         rows of ``slot_z``, of the two maps and of each guard's rows are
         non-zero (``COLS_*``), ``slot_order`` the series orders over a
@@ -287,7 +295,7 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n_guards, size)),
             np.zeros((n_slots, n_guards, size)),
             np.zeros((n_slots, n_guards, MAX_ORDER + 1, size)),
-            np.zeros((n_slots, max(n_observers, 1), MAX_ORDER + 1, size)),
+            np.zeros((n_slots, n_observers + n, MAX_ORDER + 1, size)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
             np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
             np.full((n_slots, COLS_GUARD0 + n_guards), size, dtype=np.int64))

@@ -70,53 +70,67 @@ def row_series(row, generator, order, out):
 
 
 @jit
-def series_coefficients(rows, state, order, n_cols, out):
-    """Polynomial coefficients ``out[j] = rows[j] . z`` for ``j = 0 .. order``,
-    over the first ``n_cols`` entries (the rows are zero beyond them)."""
+def series_coefficients(table, slot, row, state, order, n_cols, out, out0):
+    """Polynomial coefficients ``out[out0 + j] = rows[j] . z`` for
+    ``j = 0 .. order``, ``rows = table[slot, row]`` (a regime cache's series
+    rows), over the first ``n_cols`` entries (the rows are zero beyond them).
+
+    Indexed in place, no views: a view passed between kernels costs two
+    atomic reference-count updates (see :func:`halfcar.core.steps.apply_columns`).
+    """
     for j in range(order + 1):
         acc = 0.0
         for i in range(n_cols):
-            acc += rows[j, i] * state[i]
-        out[j] = acc
+            acc += table[slot, row, j, i] * state[i]
+        out[out0 + j] = acc
+
+
+#: Scratch entries :func:`propagate_series` needs per mechanical row.
+ROW_STRIDE = 48
 
 
 @jit
-def propagate_series(generator, state, tau, order, n_mech, n_cols, out, tmp):
-    """The exact state ``out = exp(Z tau) z`` by the series (Horner form).
+def propagate_series(rows, slot, row0, state, tau, order, n_mech, n_cols, out, tmp):
+    """The mechanical state ``out[:n_mech] = (exp(Z tau) z)[:n_mech]`` by the
+    series, the rest of ``z`` copied (the caller sets the road entries, known
+    exactly in time).
 
-    Only for ``rho tau`` within a bracket, where the series is truncated
-    below round-off. Only the first ``n_mech`` (mechanical) rows are summed:
-    the rows below are road kinematics (``y' = rate``, ``rate' = 0``,
-    ``1' = 0``) whose flow is exactly ``z_i + tau Z[i] . z``. ``tmp`` is
-    scratch of at least ``n_mech`` entries. The mechanical rows of ``Z`` are
-    zero beyond column ``n_cols`` (in relative coordinates the road drops
-    out of them): those columns are skipped, which changes no bit.
+    ``rows[slot, row0 + i]`` holds the series rows ``e_i Z^j / j!`` of
+    mechanical entry ``i`` (:func:`row_series`), so each entry is a
+    polynomial in ``tau`` whose coefficients are independent dot products
+    (they vectorise); the polynomials are then summed by Horner's rule side
+    by side, four at a time. Stepping ``z`` itself by Horner's rule on the
+    matrix instead chains every step on the one before, and costs about
+    twice as much. Only for ``rho tau`` within a bracket, where the series
+    is truncated below round-off. The rows are zero beyond column
+    ``n_cols`` (in relative coordinates the road drops out of the
+    mechanical rows): those columns are skipped, which changes no bit.
+    ``tmp`` is scratch of ``ROW_STRIDE * n_mech`` entries.
     """
     size = state.shape[0]
-    for i in range(size):
-        out[i] = state[i]
-    for j in range(order, 0, -1):
-        scale = tau / j
-        for i in range(n_mech):
-            # Three partial sums: each Horner step waits on the one before,
-            # so the length of this chain of adds is the cost.
-            a0 = 0.0
-            a1 = 0.0
-            a2 = 0.0
-            col = 0
-            while col + 3 <= n_cols:
-                a0 += generator[i, col] * out[col]
-                a1 += generator[i, col + 1] * out[col + 1]
-                a2 += generator[i, col + 2] * out[col + 2]
-                col += 3
-            while col < n_cols:
-                a0 += generator[i, col] * out[col]
-                col += 1
-            tmp[i] = (a0 + a1) + a2
-        for i in range(n_mech):
-            out[i] = state[i] + scale * tmp[i]
+    w = order + 1
+    for i in range(n_mech):
+        series_coefficients(rows, slot, row0 + i, state, order, n_cols, tmp, i * ROW_STRIDE)
+    i = 0
+    while i + 4 <= n_mech:
+        c0 = tmp[i * ROW_STRIDE:i * ROW_STRIDE + w]
+        c1 = tmp[(i + 1) * ROW_STRIDE:(i + 1) * ROW_STRIDE + w]
+        c2 = tmp[(i + 2) * ROW_STRIDE:(i + 2) * ROW_STRIDE + w]
+        c3 = tmp[(i + 3) * ROW_STRIDE:(i + 3) * ROW_STRIDE + w]
+        a0, a1, a2, a3 = c0[order], c1[order], c2[order], c3[order]
+        for j in range(order - 1, -1, -1):
+            a0 = a0 * tau + c0[j]
+            a1 = a1 * tau + c1[j]
+            a2 = a2 * tau + c2[j]
+            a3 = a3 * tau + c3[j]
+        out[i], out[i + 1], out[i + 2], out[i + 3] = a0, a1, a2, a3
+        i += 4
+    while i < n_mech:
+        c0 = tmp[i * ROW_STRIDE:i * ROW_STRIDE + w]
+        a0 = c0[order]
+        for j in range(order - 1, -1, -1):
+            a0 = a0 * tau + c0[j]
+        out[i] = a0
+        i += 1
     for i in range(n_mech, size):
-        acc = 0.0
-        for col in range(size):
-            acc += generator[i, col] * state[col]
-        out[i] = state[i] + tau * acc
+        out[i] = state[i]

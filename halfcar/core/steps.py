@@ -83,10 +83,15 @@ def used_columns(mat, rows):
 
 
 @jit
-def apply_columns(block, z, n_cols, col0, width, out, out0):
+def apply_columns(blocks, slot, z, n_cols, col0, width, out, out0):
     """``out[out0 + r] = sum_c block[c, col0 + r] z[c]`` for ``r < width``,
-    over the first ``n_cols >= 3`` columns (the rest of ``block`` is zero:
-    :func:`used_columns` of ``block.T``; skipping them changes no bit).
+    ``block = blocks[slot]`` (a regime cache's block), over the first
+    ``n_cols >= 3`` columns (the rest of ``block`` is zero: :func:`used_columns`
+    of ``block.T``; skipping them changes no bit).
+
+    The slot is indexed here rather than by the caller: an array view made
+    in the integrator's loop costs two atomic reference-count updates, one
+    made in this leaf function is optimised away.
 
     Columns are taken three at a time in a fixed order (results do not
     depend on ``width`` or on where the slice starts), and the inner loop
@@ -95,6 +100,7 @@ def apply_columns(block, z, n_cols, col0, width, out, out0):
     which would stop the vectorisation).
     """
     size = n_cols
+    block = blocks[slot]
     dst = out[out0:out0 + width]
     p0 = block[0, col0:col0 + width]
     p1 = block[1, col0:col0 + width]
