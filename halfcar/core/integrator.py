@@ -678,10 +678,15 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 start = 0 if pending else 1
                 k_first = k - 1 + start
                 count = m_out + 1 - start
-                if mt.relevant(k_first, k_end, dt, metric_params, metric_acc):
+                if mt.relevant(k_first, k_end, dt, metric_acc[mt.LAST_T],
+                               metric_acc[mt.HAVE_LAST], metric_params[mt.EVENT_START],
+                               metric_params[mt.EVENT_STOP], metric_acc[mt.T3F],
+                               metric_params[mt.RESIDUAL_LENGTH]):
                     apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], 0, m_out,
                                   pvals, 1 - start)
-                    mt.accumulate(k_first, count, dt, pvals, metric_params, metric_acc)
+                    mt.accumulate(k_first, count, dt, pvals, metric_params[mt.EVENT_START],
+                                  metric_params[mt.EVENT_STOP],
+                                  metric_params[mt.RESIDUAL_LENGTH], metric_acc)
                 else:
                     # Only the last sample, the left end of the next pair.
                     apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], m_out - 1,

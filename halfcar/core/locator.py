@@ -15,7 +15,7 @@ from .jit import jit
 _MAX_ITERATIONS = 200
 
 
-@jit
+@jit(inline="always")
 def poly_value(c, order, tau):
     """``sum_j c[j] tau^j``: even and odd parts, ``E(y) + tau O(y)`` with
     ``y = tau^2``, by two interleaved Horner chains of half the length (the
@@ -41,7 +41,7 @@ def poly_value(c, order, tau):
     return e + tau * o
 
 
-@jit
+@jit(inline="always")
 def poly_value_slope(c, order, tau):
     """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``: with
     ``p = E(y) + tau O(y)``, ``p' = O(y) + 2 tau (E'(y) + tau O'(y))``."""

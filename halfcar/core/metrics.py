@@ -36,7 +36,7 @@ def new_metric_acc():
     return acc
 
 
-@jit
+@jit(inline="always")
 def _window_part(t0, p0, t1, p1, w0, w1):
     """Trapezoid of ``p^2`` over ``[t0, t1]`` within the window ``[w0, w1]``,
     the ends interpolated: ``(sum, covered time, peak |p| at the ends)``."""
@@ -51,21 +51,33 @@ def _window_part(t0, p0, t1, p1, w0, w1):
 
 
 @jit
-def relevant(k0, k1, dt, params, acc):
+def relevant(k0, k1, dt, last_t, have_last, event_start, event_stop, t3f,
+             residual_length):
     """Whether the pairs of samples ending at outputs ``k0 .. k1-1`` (the
     first one from the last sample seen) reach into a window.
+
+    Scalars only (``acc[LAST_T]``, ``acc[HAVE_LAST]``, the event window,
+    ``acc[T3F]``, the residual window's length): the integrator asks this
+    at every bracket, and array arguments would cost atomic reference
+    counts on each call.
 
     Until the front's third peak is found the residual window is unknown,
     but it starts after every output the integrator has passed, so no pair
     seen so far reaches it; the pair across its start is formed later, from
     the last sample seen (kept even when a batch is skipped).
     """
-    lo = acc[LAST_T] if acc[HAVE_LAST] > 0.0 else k0 * dt
+    lo = last_t if have_last > 0.0 else k0 * dt
     hi = (k1 - 1) * dt
-    if hi > params[EVENT_START] and lo < params[EVENT_STOP]:
+    if hi > event_start and lo < event_stop:
         return True
-    t3f = acc[T3F]
-    return t3f == t3f and hi > t3f and lo < t3f + params[RESIDUAL_LENGTH]
+    return t3f == t3f and hi > t3f and lo < t3f + residual_length
+
+
+@jit
+def relevant_batch(k0, k1, dt, params, acc):
+    """:func:`relevant` with the window parameters and accumulator arrays."""
+    return relevant(k0, k1, dt, acc[LAST_T], acc[HAVE_LAST], params[EVENT_START],
+                    params[EVENT_STOP], acc[T3F], params[RESIDUAL_LENGTH])
 
 
 @jit
@@ -76,7 +88,7 @@ def skip(k, dt, p, acc):
     acc[HAVE_LAST] = 1.0
 
 
-@jit
+@jit(inline="always")
 def _pair(t0, p0, t1, p1, w0, w1, half_dt):
     """One trapezoid of ``p^2`` in the window ``[w0, w1]``: ``(sum, covered
     time, peak)``; the peak of a pair inside the window is ``|p1|`` (its left
@@ -126,16 +138,19 @@ def _window_run(pvals, lo, hi, k0, dt, w0, w1):
             jb -= 1
         jb = min(jb, hi)
     if ja <= jb:
-        # Slices keep the indices provably non-negative: the loop vectorises.
-        run = pvals[ja:jb]
+        # Indices from max(., 0) are provably non-negative (no wraparound
+        # test in the loop); no view either (a view costs atomic reference
+        # counts on every call).
+        base = max(ja, 0)
+        n_run = max(jb - base, 0)
         s0, s1, s2, s3 = 0.0, 0.0, 0.0, 0.0
         m0, m1, m2, m3 = 0.0, 0.0, 0.0, 0.0
-        n4 = run.shape[0] // 4
+        n4 = n_run // 4
         for q in range(n4):
-            a = run[4 * q]
-            b = run[4 * q + 1]
-            c = run[4 * q + 2]
-            d = run[4 * q + 3]
+            a = pvals[base + 4 * q]
+            b = pvals[base + 4 * q + 1]
+            c = pvals[base + 4 * q + 2]
+            d = pvals[base + 4 * q + 3]
             a2, b2, c2, d2 = a * a, b * b, c * c, d * d
             s0 += a2
             s1 += b2
@@ -145,8 +160,8 @@ def _window_run(pvals, lo, hi, k0, dt, w0, w1):
             m1 = b2 if b2 > m1 else m1
             m2 = c2 if c2 > m2 else m2
             m3 = d2 if d2 > m3 else m3
-        for i in range(4 * n4, run.shape[0]):
-            a2 = run[i] * run[i]
+        for i in range(base + 4 * n4, base + n_run):
+            a2 = pvals[i] * pvals[i]
             s0 += a2
             m0 = a2 if a2 > m0 else m0
         first, last = pvals[ja - 1], pvals[jb]
@@ -171,14 +186,16 @@ def _window_run(pvals, lo, hi, k0, dt, w0, w1):
 
 
 @jit
-def accumulate(k0, count, dt, pvals, params, acc):
+def accumulate(k0, count, dt, pvals, event_start, event_stop, residual_length, acc):
     """Feed outputs ``k0 .. k0+count-1`` (``p = pvals[0 .. count-1]``): the
-    pairs of consecutive samples, from the last one seen, in each window."""
+    pairs of consecutive samples, from the last one seen, in each window
+    (the event window ``[event_start, event_stop]`` and the residual window
+    of ``residual_length`` from the front's third peak, s)."""
     t3f = acc[T3F]
     have_t3f = t3f == t3f
-    ev0, ev1 = params[EVENT_START], params[EVENT_STOP]
+    ev0, ev1 = event_start, event_stop
     res0 = t3f
-    res1 = t3f + params[RESIDUAL_LENGTH]
+    res1 = t3f + residual_length
     if acc[HAVE_LAST] > 0.0:
         t_prev, p_prev = acc[LAST_T], acc[LAST_P]
         t, p = k0 * dt, pvals[0]
@@ -207,8 +224,9 @@ def accumulate(k0, count, dt, pvals, params, acc):
 @jit
 def feed(k0, count, dt, pvals, params, acc):
     """:func:`accumulate` where :func:`relevant`, else :func:`skip` to the last."""
-    if relevant(k0, k0 + count, dt, params, acc):
-        accumulate(k0, count, dt, pvals, params, acc)
+    if relevant_batch(k0, k0 + count, dt, params, acc):
+        accumulate(k0, count, dt, pvals, params[EVENT_START], params[EVENT_STOP],
+                   params[RESIDUAL_LENGTH], acc)
     else:
         skip(k0 + count - 1, dt, pvals[count - 1], acc)
 

@@ -69,7 +69,7 @@ def row_series(row, generator, order, out):
             out[j, col] = acc / j
 
 
-@jit
+@jit(inline="always")
 def series_coefficients(table, slot, row, state, order, n_cols, out, out0):
     """Polynomial coefficients ``out[out0 + j] = rows[j] . z`` for
     ``j = 0 .. order``, ``rows = table[slot, row]`` (a regime cache's series
@@ -108,28 +108,25 @@ def propagate_series(rows, slot, row0, state, tau, order, n_mech, n_cols, out, t
     ``tmp`` is scratch of ``ROW_STRIDE * n_mech`` entries.
     """
     size = state.shape[0]
-    w = order + 1
     for i in range(n_mech):
         series_coefficients(rows, slot, row0 + i, state, order, n_cols, tmp, i * ROW_STRIDE)
     i = 0
     while i + 4 <= n_mech:
-        c0 = tmp[i * ROW_STRIDE:i * ROW_STRIDE + w]
-        c1 = tmp[(i + 1) * ROW_STRIDE:(i + 1) * ROW_STRIDE + w]
-        c2 = tmp[(i + 2) * ROW_STRIDE:(i + 2) * ROW_STRIDE + w]
-        c3 = tmp[(i + 3) * ROW_STRIDE:(i + 3) * ROW_STRIDE + w]
-        a0, a1, a2, a3 = c0[order], c1[order], c2[order], c3[order]
+        b0 = i * ROW_STRIDE  # offsets into tmp, not views (no reference counts)
+        b1, b2, b3 = b0 + ROW_STRIDE, b0 + 2 * ROW_STRIDE, b0 + 3 * ROW_STRIDE
+        a0, a1, a2, a3 = tmp[b0 + order], tmp[b1 + order], tmp[b2 + order], tmp[b3 + order]
         for j in range(order - 1, -1, -1):
-            a0 = a0 * tau + c0[j]
-            a1 = a1 * tau + c1[j]
-            a2 = a2 * tau + c2[j]
-            a3 = a3 * tau + c3[j]
+            a0 = a0 * tau + tmp[b0 + j]
+            a1 = a1 * tau + tmp[b1 + j]
+            a2 = a2 * tau + tmp[b2 + j]
+            a3 = a3 * tau + tmp[b3 + j]
         out[i], out[i + 1], out[i + 2], out[i + 3] = a0, a1, a2, a3
         i += 4
     while i < n_mech:
-        c0 = tmp[i * ROW_STRIDE:i * ROW_STRIDE + w]
-        a0 = c0[order]
+        b0 = i * ROW_STRIDE
+        a0 = tmp[b0 + order]
         for j in range(order - 1, -1, -1):
-            a0 = a0 * tau + c0[j]
+            a0 = a0 * tau + tmp[b0 + j]
         out[i] = a0
         i += 1
     for i in range(n_mech, size):

@@ -30,8 +30,9 @@ def feed(p, batches, params, t3f):
             break
         if (k + size - 1) * DT >= t3f:
             acc[mt.T3F] = t3f  # located before this batch's outputs are fed
-        if mt.relevant(k, k + size, DT, params, acc):
-            mt.accumulate(k, size, DT, p[k:k + size].copy(), params, acc)
+        if mt.relevant_batch(k, k + size, DT, params, acc):
+            mt.accumulate(k, size, DT, p[k:k + size].copy(), params[mt.EVENT_START],
+                          params[mt.EVENT_STOP], params[mt.RESIDUAL_LENGTH], acc)
         else:
             mt.skip(k + size - 1, DT, p[k + size - 1], acc)
         k += size
