@@ -62,6 +62,25 @@ def _regime_cache(vehicle, dt):
                      MAX_SLOTS)
 
 
+# Start states by (assembly, schedule), both lru-cached and immutable: the
+# car at rest in static equilibrium, q = E y(0-). Held with the objects, so
+# an id is never mistaken for another's.
+_STARTS = {}
+
+
+def _start_state(asm, sched):
+    key = (id(asm), id(sched))
+    hit = _STARTS.get(key)
+    if hit is not None and hit[0] is asm and hit[1] is sched:
+        return hit[2], hit[3]
+    if len(_STARTS) >= 512:
+        _STARTS.clear()
+    q0 = asm.equilibrium(sched.initial_height)
+    qd0 = np.zeros(asm.n_coordinates)
+    _STARTS[key] = (asm, sched, q0, qd0)
+    return q0, qd0
+
+
 def run_kernel(asm, sched, dt, n_out, cache=None):
     """Run the integrator on an assembly and a road schedule.
 
@@ -72,32 +91,32 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
     regime cache for this assembly and ``dt`` (a fresh one if None).
     """
     nq = asm.n_coordinates
+    ne = len(asm.element_names)
     if cache is None:
-        ne = len(asm.element_names)
         cache = new_cache(asm.n_branch, nq, asm.offset.shape[1],
                           2 * ne + len(asm.observer_names),
                           len(asm.observer_names), MAX_SLOTS)
-    ne = len(asm.element_names)
-    q0 = asm.equilibrium(sched.initial_height)
+    q0, qd0 = _start_state(asm, sched)
     state = np.empty((n_out, 2 * nq))
     branch_start = np.empty(ne, dtype=np.int64)
     counts = np.zeros(3, dtype=np.int64)
     fail_time = np.zeros(1)
     capacity = 64 + 8 * len(sched.time) + int(n_out * dt * 16)
     while True:
-        ev = (np.empty(capacity), np.empty(capacity, dtype=np.int64),
-              np.empty(capacity, dtype=np.int64))
-        ex = (np.empty(capacity), np.empty(capacity, dtype=np.int64),
-              np.empty(capacity), np.empty(capacity, dtype=np.int64))
+        ev_t, ex_t, ex_value = np.empty(capacity), np.empty(capacity), np.empty(capacity)
+        ev_elem = np.empty(capacity, dtype=np.int64)
+        ev_branch = np.empty(capacity, dtype=np.int64)
+        ex_obs = np.empty(capacity, dtype=np.int64)
+        ex_kind = np.empty(capacity, dtype=np.int64)
         code = integrate(
             asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
             asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
             asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
-            q0, np.zeros(nq), sched.initial_height, sched.initial_rate,
+            q0, qd0, sched.initial_height, sched.initial_rate,
             sched.time, sched.axle, sched.height, sched.jump, sched.rate,
             dt, n_out, BRACKET_FRACTION, MAX_CLUSTER, cache, state, True,
             _NO_METRIC_ROW, _NO_METRICS, _METRIC_ACC, branch_start,
-            *ev, *ex, counts, fail_time)
+            ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind, counts, fail_time)
         if code in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
             capacity *= 4
             continue
@@ -109,8 +128,8 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
                                           code=code),
             code, float(fail_time[0]))
     n_ev, n_ex = int(counts[0]), int(counts[1])
-    return (state, branch_start, tuple(a[:n_ev] for a in ev),
-            tuple(a[:n_ex] for a in ex))
+    return (state, branch_start, (ev_t[:n_ev], ev_elem[:n_ev], ev_branch[:n_ev]),
+            (ex_t[:n_ex], ex_obs[:n_ex], ex_value[:n_ex], ex_kind[:n_ex]))
 
 
 def simulate(vehicle, road, speed, duration, dt):

@@ -74,7 +74,7 @@ def poly_value_slope(c, order, tau):
     return e + tau * o, o + 2.0 * tau * (de + tau * do)
 
 
-@jit
+@jit(inline="always")
 def bracketed_root(c, order, lo, hi, f_lo, f_hi):
     """Root of the polynomial in ``[lo, hi]`` where ``f_lo``, ``f_hi`` differ in sign.
 

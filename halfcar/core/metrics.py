@@ -80,7 +80,7 @@ def relevant_batch(k0, k1, dt, params, acc):
                     params[EVENT_STOP], acc[T3F], params[RESIDUAL_LENGTH])
 
 
-@jit
+@jit(inline="always")
 def skip(k, dt, p, acc):
     """Take output ``k`` (``p``) as the last sample seen without summing."""
     acc[LAST_T] = k * dt
@@ -100,7 +100,7 @@ def _pair(t0, p0, t1, p1, w0, w1, half_dt):
     return _window_part(t0, p0, t1, p1, w0, w1)
 
 
-@jit
+@jit(inline="always")
 def _window_run(pvals, lo, hi, k0, dt, w0, w1):
     """The pairs ``(j-1, j)``, ``lo <= j <= hi``, of consecutive outputs
     (output ``j`` at ``(k0 + j) dt``) in the window ``[w0, w1]``:
