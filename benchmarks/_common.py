@@ -24,6 +24,21 @@ def best_time(fn, repeat, number):
     return best
 
 
+def best_times(fns, repeat):
+    """Best mean time (s per call) of each ``name: (fn, number)``, timed in
+    turns: every round times each function once, so a slow phase of the
+    machine (this one has them, up to +-50 %) falls on all of them alike
+    and their ratios stay fair."""
+    best = {name: np.inf for name in fns}
+    for _ in range(repeat):
+        for name, (fn, number) in fns.items():
+            t0 = time.perf_counter()
+            for _ in range(number):
+                fn()
+            best[name] = min(best[name], (time.perf_counter() - t0) / number)
+    return best
+
+
 def write_figures(name, figures):
     """Write ``results/benchmarks/<name>.json`` atomically; returns its path."""
     out = ROOT / "results" / "benchmarks" / f"{name}.json"

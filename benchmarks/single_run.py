@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import halfcar as hc  # noqa: E402
-from benchmarks._common import best_time, write_figures  # noqa: E402
+from benchmarks._common import best_times, write_figures  # noqa: E402
 from halfcar import simulation  # noqa: E402
 from tests.oracles.scipy_reference import simulate_reference  # noqa: E402
 
@@ -58,10 +58,6 @@ def main():
     n_out = len(res.t)
     cache = simulation._regime_cache(vehicle, DT)
 
-    t_kernel = best_time(lambda: simulation.run_kernel(asm, sched, DT, n_out, cache), 7, 50)
-    t_fresh = best_time(lambda: simulation.run_kernel(asm, sched, DT, n_out), 7, 50)
-    t_simulate = best_time(lambda: hc.simulate(vehicle, road, SPEED, DURATION, DT), 7, 50)
-
     s, h = road.points()
     l = vehicle.wheelbase
 
@@ -73,12 +69,19 @@ def main():
             [s / SPEED, (s + l) / SPEED], [h, h], res.t, rtol=rtol, atol=1e-14 * HEIGHT)
 
     ours = np.column_stack([res.front, res.rear])
-    rows = []
-    for rtol in (1e-8, 1e-10, 1e-12):
-        ref = reference(rtol)
-        err = float(np.max(np.abs(ref["q"] - ours)) / HEIGHT)
-        t_ref = best_time(lambda: reference(rtol), 3, 1)
-        rows.append(dict(rtol=rtol, seconds=t_ref, max_error_over_height=err))
+    rtols = (1e-8, 1e-10, 1e-12)
+    errors = {rtol: float(np.max(np.abs(reference(rtol)["q"] - ours)) / HEIGHT)
+              for rtol in rtols}
+    # Everything timed in turns, in the same rounds (fair ratios).
+    fns = {"kernel": (lambda: simulation.run_kernel(asm, sched, DT, n_out, cache), 100),
+           "fresh": (lambda: simulation.run_kernel(asm, sched, DT, n_out), 50),
+           "simulate": (lambda: hc.simulate(vehicle, road, SPEED, DURATION, DT), 50)}
+    for rtol in rtols:
+        fns[rtol] = ((lambda rtol=rtol: reference(rtol)), 1)
+    best = best_times(fns, 12)
+    t_kernel, t_fresh, t_simulate = best["kernel"], best["fresh"], best["simulate"]
+    rows = [dict(rtol=rtol, seconds=best[rtol], max_error_over_height=errors[rtol])
+            for rtol in rtols]
     matched = rows[-1]  # the tightest: closest to halfcar's round-off accuracy
 
     figures = dict(

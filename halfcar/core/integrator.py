@@ -23,7 +23,7 @@ from .locator import first_crossing, poly_value, poly_value_slope
 from . import metrics as mt
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_METRIC, COLS_STEPS,
                      MAX_BRACKET_STEPS, ORDER_BRACKET, ORDER_SHORT, assemble_generator,
-                     fill_slot, offset_transform, regime_index)
+                     fill_slot, regime_index)
 from .series import ROW_STRIDE, propagate_series, series_coefficients
 from .steps import apply_columns
 from . import status as st
@@ -73,13 +73,35 @@ def _at_zero(g, scale, rate, time_scale):
 
 
 @jit
-def _rowmat(row, mat, out):
-    """``out = row @ mat``."""
-    for j in range(mat.shape[1]):
-        acc = 0.0
-        for i in range(row.shape[0]):
-            acc += row[i] * mat[i, j]
-        out[j] = acc
+def _shift_road(z, offset, nq, nr, sign):
+    """Coordinates relative to the road in place: ``q - E y, q' - E y'``
+    (``sign = -1``, ``z~ = T z``) or back to absolute (``sign = +1``)."""
+    for i in range(nq):
+        a = 0.0
+        b = 0.0
+        for j in range(nr):
+            a += offset[i, j] * z[2 * nq + j]
+            b += offset[i, j] * z[2 * nq + nr + j]
+        z[i] += sign * a
+        z[nq + i] += sign * b
+
+
+@jit
+def _relative_rows(rows, offset, nq, nr, out):
+    """Affine functions ``r . z`` as rows on ``z~``: ``out = r T^-1``, i.e.
+    ``r`` plus ``r_q E`` on the road heights and ``r_q' E`` on the road
+    rates. ``rows`` and ``out``: shape (m, N)."""
+    for m in range(rows.shape[0]):
+        for c in range(rows.shape[1]):
+            out[m, c] = rows[m, c]
+        for j in range(nr):
+            a = 0.0
+            b = 0.0
+            for i in range(nq):
+                a += rows[m, i] * offset[i, j]
+                b += rows[m, nq + i] * offset[i, j]
+            out[m, 2 * nq + j] += a
+            out[m, 2 * nq + nr + j] += b
 
 
 @jit
@@ -370,30 +392,27 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     n_ex = 0
 
     # Relative coordinates z~ = T z; rows of affine functions as r T^-1.
-    tmat, tinv = offset_transform(offset, size)
+    n_rows = br_guard_row.shape[0] * br_guard_row.shape[1] * 2
     guard_rows = np.zeros(br_guard_row.shape)
-    for e in range(ne):
-        for b in range(br_guard_row.shape[1]):
-            for side in range(2):
-                _rowmat(br_guard_row[e, b, side], tinv, guard_rows[e, b, side])
+    _relative_rows(br_guard_row.reshape((n_rows, size)), offset, nq, nr,
+                   guard_rows.reshape((n_rows, size)))
     rate_rows = np.zeros(obs_row.shape)
     value_rows = np.zeros(obs_value_row.shape)
-    for o in range(n_obs):
-        _rowmat(obs_row[o], tinv, rate_rows[o])
-        _rowmat(obs_value_row[o], tinv, value_rows[o])
-    metric_rel = np.zeros(size)
+    _relative_rows(obs_row, offset, nq, nr, rate_rows)
+    _relative_rows(obs_value_row, offset, nq, nr, value_rows)
+    metric_rows = np.zeros((1, size))
     if metrics_on:
-        metric_abs = np.zeros(size)
-        metric_abs[:metric_row.shape[0]] = metric_row
-        _rowmat(metric_abs, tinv, metric_rel)
+        metric_abs = np.zeros((1, size))
+        metric_abs[0, :metric_row.shape[0]] = metric_row
+        _relative_rows(metric_abs, offset, nq, nr, metric_rows)
+    metric_rel = metric_rows[0]
 
     for i in range(nq):
         z[i] = q0[i]
         z[nq + i] = qd0[i]
     z[size - 1] = 1.0
     _road_state(0.0, seg_t, seg_y, seg_s, z, nq, nr)
-    _matvec(tmat, z, v1)
-    z[:] = v1
+    _shift_road(z, offset, nq, nr, -1.0)
 
     t = 0.0
     isch = 0
@@ -407,8 +426,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         # ---- scheduled road events at the current time (and the start) ----
         if first or (isch < ns and sch_t[isch] <= t):
             # Road changes are applied in absolute coordinates.
-            _matvec(tinv, z, v1)
-            z[:] = v1
+            _shift_road(z, offset, nq, nr, 1.0)
             for i in range(nr):
                 dy[i] = 0.0
             while isch < ns and sch_t[isch] <= t:
@@ -442,8 +460,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                         acc += minv[i, j] * impulse[j]
                     z[nq + i] += acc
             _road_state(t, seg_t, seg_y, seg_s, z, nq, nr)
-            _matvec(tmat, z, v1)
-            z[:] = v1
+            _shift_road(z, offset, nq, nr, -1.0)
             for e in range(ne):
                 old_branch[e] = branch[e]
             status = select_branches(z, branch, minv, elem_a, elem_b, offset,

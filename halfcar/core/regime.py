@@ -115,20 +115,6 @@ def assemble_generator(minv, elem_a, elem_b, offset, branch, br_k, br_c, br_f0,
 
 
 @jit
-def offset_transform(offset, size):
-    """``T`` and ``T^-1`` of ``z~ = T z`` for the road offset ``E`` (nq, nr)."""
-    nq, nr = offset.shape
-    tmat = np.eye(size)
-    tinv = np.eye(size)
-    for i in range(nq):
-        for j in range(nr):
-            for base_q, base_y in ((0, 2 * nq), (nq, 2 * nq + nr)):
-                tmat[base_q + i, base_y + j] = -offset[i, j]
-                tinv[base_q + i, base_y + j] = offset[i, j]
-    return tmat, tinv
-
-
-@jit
 def spectral_radius(generator, n):
     """Largest eigenvalue modulus of the mechanical block ``Z[:n, :n]`` (1/s)."""
     values = np.linalg.eigvals(generator[:n, :n].astype(np.complex128))
