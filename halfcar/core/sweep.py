@@ -85,6 +85,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         t_elem_a, t_elem_b, t_n_branch = elem_a.copy(), elem_b.copy(), n_branch.copy()
         t_br_f0, t_has_guard, t_guard_row = br_f0.copy(), br_has_guard.copy(), br_guard_row.copy()
         t_obs_row, t_obs_value_row = obs_row.copy(), obs_value_row.copy()
+        t_keys, t_left, t_right, t_slope = keys.copy(), left.copy(), right.copy(), slope.copy()
         cache = new_cache(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
         no_trajectory = np.empty((0, 2 * nq))
         ev_t = np.empty(_EVENT_RING)
@@ -111,7 +112,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         l = wheelbase[d]
         for j in range(n_speeds):
             v = speeds[d, j]
-            ns = road_schedule(keys, left, right, slope, v, l, (n_out - 1) * dt,
+            ns = road_schedule(t_keys, t_left, t_right, t_slope, v, l, (n_out - 1) * dt,
                                init_h, init_r, sch_t, sch_axle, sch_height,
                                sch_jump, sch_rate)
             for i in range(nq):
