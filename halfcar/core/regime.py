@@ -167,7 +167,7 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         mb = int(min(h_max / dt, float(MAX_BRACKET_STEPS)))
     h_series = min(h_max, dt) if mb == 0 else mb * dt
     order = series_order(rho * h_series)
-    if order + 1 > slot_gser.shape[2]:
+    if order + 1 > slot_gser.shape[3]:
         return st.SERIES_TOO_LONG
     slot_mb[slot] = mb
     slot_hmax[slot] = h_max
@@ -220,7 +220,7 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         slot_cols[slot, COLS_GUARD0 + i] = max(
             used_columns(slot_grow[slot, i:i + 1], 1),
             used_columns(slot_gdrow[slot, i:i + 1], 1),
-            used_columns(slot_gser[slot, i], order + 1))
+            used_columns(slot_gser[slot, i].T, order + 1))
     for o in range(n_obs):
         row_series(obs_value_row[o], z_mat, order, slot_vser[slot, o])
     # The mechanical state entries themselves, for the short series steps.
@@ -280,8 +280,8 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
             np.zeros((n_slots, n_guards), dtype=np.int64),
             np.zeros((n_slots, n_guards, size)),
             np.zeros((n_slots, n_guards, size)),
-            np.zeros((n_slots, n_guards, MAX_ORDER + 1, size)),
-            np.zeros((n_slots, n_observers + n, MAX_ORDER + 1, size)),
+            np.zeros((n_slots, n_guards, size, MAX_ORDER + 1)),
+            np.zeros((n_slots, n_observers + n, size, MAX_ORDER + 1)),
             np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
             np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
             np.full((n_slots, COLS_GUARD0 + n_guards), size, dtype=np.int64))

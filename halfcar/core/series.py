@@ -45,7 +45,10 @@ def series_order(rho_tau):
 
 @jit
 def row_series(row, generator, order, out):
-    """Coefficient rows ``out[j] = row Z^j / j!`` for ``j = 0 .. order``.
+    """Coefficient rows ``out[:, j] = row Z^j / j!`` for ``j = 0 .. order``,
+    stored by column (``out[c, j]``): the coefficients of one state entry
+    are then contiguous, and :func:`series_coefficients` vectorises over
+    the order.
 
     Parameters
     ----------
@@ -55,18 +58,18 @@ def row_series(row, generator, order, out):
         Augmented generator ``Z``.
     order : int
         Highest power.
-    out : ndarray, shape (>= order + 1, N)
+    out : ndarray, shape (N, >= order + 1)
         Written in place.
     """
     size = row.shape[0]
     for i in range(size):
-        out[0, i] = row[i]
+        out[i, 0] = row[i]
     for j in range(1, order + 1):
         for col in range(size):
             acc = 0.0
             for i in range(size):
-                acc += out[j - 1, i] * generator[i, col]
-            out[j, col] = acc / j
+                acc += out[i, j - 1] * generator[i, col]
+            out[col, j] = acc / j
 
 
 @jit(inline="always")
@@ -78,11 +81,16 @@ def series_coefficients(table, slot, row, state, order, n_cols, out, out0):
     Indexed in place, no views: a view passed between kernels costs two
     atomic reference-count updates (see :func:`halfcar.core.steps.apply_columns`).
     """
+    # Column by column, each over all orders: independent sums that
+    # vectorise, added in the same order (c = 0, 1, ...) as a dot product.
+    base = max(out0, 0)  # provably non-negative: no wraparound test
+    a = state[0]
     for j in range(order + 1):
-        acc = 0.0
-        for i in range(n_cols):
-            acc += table[slot, row, j, i] * state[i]
-        out[out0 + j] = acc
+        out[base + j] = table[slot, row, 0, j] * a
+    for c in range(1, n_cols):
+        a = state[c]
+        for j in range(order + 1):
+            out[base + j] += table[slot, row, c, j] * a
 
 
 #: Scratch entries :func:`propagate_series` needs per mechanical row.

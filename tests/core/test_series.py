@@ -31,7 +31,7 @@ def _generator(rng, n_mech, n_road):
 
 def _state_rows(z, order, n_mech):
     size = z.shape[0]
-    rows = np.zeros((1, n_mech, 41, size))
+    rows = np.zeros((1, n_mech, size, 41))
     for i in range(n_mech):
         unit = np.zeros(size)
         unit[i] = 1.0
@@ -68,7 +68,7 @@ def test_series_rows_give_the_guard_polynomial():
     z_mat = _generator(rng, 4, 2)
     row = rng.normal(size=z_mat.shape[0])
     order = 18
-    table = np.zeros((2, 1, 41, z_mat.shape[0]))
+    table = np.zeros((2, 1, z_mat.shape[0], 41))
     row_series(row, z_mat, order, table[1, 0])
     state = rng.normal(size=z_mat.shape[0])
     coef = np.zeros(41)
