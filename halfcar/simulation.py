@@ -103,11 +103,8 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
     fail_time = np.zeros(1)
     capacity = 64 + 8 * len(sched.time) + int(n_out * dt * 16)
     while True:
-        ev_t, ex_t, ex_value = np.empty(capacity), np.empty(capacity), np.empty(capacity)
-        ev_elem = np.empty(capacity, dtype=np.int64)
-        ev_branch = np.empty(capacity, dtype=np.int64)
-        ex_obs = np.empty(capacity, dtype=np.int64)
-        ex_kind = np.empty(capacity, dtype=np.int64)
+        events = np.empty((3, capacity))
+        event_ids = np.empty((4, capacity), dtype=np.int64)
         code = integrate(
             asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
             asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
@@ -116,7 +113,7 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
             sched.time, sched.axle, sched.height, sched.jump, sched.rate,
             dt, n_out, BRACKET_FRACTION, MAX_CLUSTER, cache, state, True,
             _NO_METRIC_ROW, _NO_METRICS, _METRIC_ACC, branch_start,
-            ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind, counts, fail_time)
+            events, event_ids, counts, fail_time)
         if code in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
             capacity *= 4
             continue
@@ -128,8 +125,9 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
                                           code=code),
             code, float(fail_time[0]))
     n_ev, n_ex = int(counts[0]), int(counts[1])
-    return (state, branch_start, (ev_t[:n_ev], ev_elem[:n_ev], ev_branch[:n_ev]),
-            (ex_t[:n_ex], ex_obs[:n_ex], ex_value[:n_ex], ex_kind[:n_ex]))
+    return (state, branch_start,
+            (events[0, :n_ev], event_ids[0, :n_ev], event_ids[1, :n_ev]),
+            (events[1, :n_ex], event_ids[2, :n_ex], events[2, :n_ex], event_ids[3, :n_ex]))
 
 
 def simulate(vehicle, road, speed, duration, dt):

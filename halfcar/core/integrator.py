@@ -227,20 +227,25 @@ def _apply_map(maps, slot, z, out, n, n_cols):
 
 
 @jit
-def _record_events(t, branch, old_branch, ev_t, ev_elem, ev_branch, n_ev, ring):
+def _record_events(t, branch, old_branch, events, event_ids, n_ev, ring):
     """Append the branch changes at ``t``; returns the new count, -1 if full
     (a ring never is: it overwrites the oldest)."""
+    capacity = events.shape[1]
     for e in range(branch.shape[0]):
         if branch[e] != old_branch[e]:
-            if n_ev >= ev_t.shape[0] and not ring:
+            if n_ev >= capacity and not ring:
                 return -1
-            i = n_ev % ev_t.shape[0]
-            ev_t[i] = t
-            ev_elem[i] = e
-            ev_branch[i] = branch[e]
+            i = n_ev % capacity
+            events[SWITCH_TIME, i] = t
+            event_ids[SWITCH_ELEMENT, i] = e
+            event_ids[SWITCH_BRANCH, i] = branch[e]
             n_ev += 1
     return n_ev
 
+
+# Rows of the event buffers (``events``, ``event_ids``).
+SWITCH_TIME, EXTREMUM_TIME, EXTREMUM_VALUE = 0, 1, 2
+SWITCH_ELEMENT, SWITCH_BRANCH, EXTREMUM_OBSERVER, EXTREMUM_KIND = 0, 1, 2, 3
 
 # Ways to cross an interval.
 _BRACKET = 0   # cached map over a whole bracket of output steps
@@ -256,7 +261,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
               dt, n_out, bracket_fraction, max_cluster, cache,
               out_state, keep_trajectory, metric_row, metric_params, metric_acc,
               branch_start,
-              ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind,
+              events, event_ids,
               counts, fail_time):
     """Integrate an assembled car exactly over ``n_out`` output points.
 
@@ -322,10 +327,16 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     branch_start : ndarray of int, shape (ne,)
         Written: the branches at ``t = 0+``; later ones follow from the
         switching events.
-    ev_t, ev_elem, ev_branch : ndarray, shape (capacity,)
-        Written: switching events (time, element, new branch).
-    ex_t, ex_obs, ex_value, ex_kind : ndarray, shape (capacity,)
-        Written: extrema (time, observer, value, +1 max / -1 min).
+    events : ndarray, shape (3, capacity)
+        Written, by row (``SWITCH_TIME``, ``EXTREMUM_TIME``,
+        ``EXTREMUM_VALUE``): switching event times (s), extremum times (s)
+        and values. Two buffers instead of seven arrays: each array passed
+        costs the call a little (unboxing, reference counts).
+    event_ids : ndarray of int, shape (4, capacity)
+        Written, by row (``SWITCH_ELEMENT``, ``SWITCH_BRANCH``,
+        ``EXTREMUM_OBSERVER``, ``EXTREMUM_KIND``): the element switched and
+        its new branch; the observer of an extremum and its kind (+1 max,
+        -1 min).
     counts : ndarray of int, shape (3,)
         Written: number of events, of extrema, of outputs written.
     fail_time : ndarray, shape (1,)
@@ -473,8 +484,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 for e in range(ne):
                     branch_start[e] = branch[e]
             else:
-                n_ev = _record_events(t, branch, old_branch, ev_t, ev_elem,
-                                      ev_branch, n_ev, ring)
+                n_ev = _record_events(t, branch, old_branch, events, event_ids, n_ev,
+                                      ring)
                 if n_ev < 0:
                     status = st.EVENT_BUFFER_FULL
                     break
@@ -641,10 +652,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 if tau < 0.0 or tau > tau_switch * (1.0 + 1e-12):
                     continue
                 o = -1 - slot_gelem[slot, gi]
-                if n_ex >= ex_t.shape[0] and not ring:
+                if n_ex >= events.shape[1] and not ring:
                     status = st.EXTREMA_BUFFER_FULL
                     break
-                slot_ex = n_ex % ex_t.shape[0]
+                slot_ex = n_ex % events.shape[1]
                 series_coefficients(slot_vser, slot, o, z, order, size, vcoef, 0)
                 value = poly_value(vcoef, order, tau)
                 # The rate's series again (cheaper than keeping one per guard).
@@ -655,10 +666,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 rate, slope = poly_value_slope(coef, order, tau)
                 if slope == 0.0:
                     slope = -poly_value(coef, order, 0.5 * tau)
-                ex_t[slot_ex] = t + tau
-                ex_obs[slot_ex] = o
-                ex_value[slot_ex] = value
-                ex_kind[slot_ex] = 1 if slope < 0.0 else -1
+                events[EXTREMUM_TIME, slot_ex] = t + tau
+                events[EXTREMUM_VALUE, slot_ex] = value
+                event_ids[EXTREMUM_OBSERVER, slot_ex] = o
+                event_ids[EXTREMUM_KIND, slot_ex] = 1 if slope < 0.0 else -1
                 n_ex += 1
                 # The paper's third peaks, counted from each axle's input; the
                 # rear heave at the front's third peak for the sync error.
@@ -759,8 +770,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                                          n_branch, slot_of, slot_z)
                 if status != st.OK:
                     break
-            n_ev = _record_events(t, branch, old_branch, ev_t, ev_elem,
-                                  ev_branch, n_ev, ring)
+            n_ev = _record_events(t, branch, old_branch, events, event_ids, n_ev, ring)
             if n_ev < 0:
                 status = st.EVENT_BUFFER_FULL
                 break

@@ -88,13 +88,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         t_keys, t_left, t_right, t_slope = keys.copy(), left.copy(), right.copy(), slope.copy()
         cache = new_cache(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
         no_trajectory = np.empty((0, 2 * nq))
-        ev_t = np.empty(_EVENT_RING)
-        ev_elem = np.empty(_EVENT_RING, dtype=np.int64)
-        ev_branch = np.empty(_EVENT_RING, dtype=np.int64)
-        ex_t = np.empty(_EVENT_RING)
-        ex_obs = np.empty(_EVENT_RING, dtype=np.int64)
-        ex_value = np.empty(_EVENT_RING)
-        ex_kind = np.empty(_EVENT_RING, dtype=np.int64)
+        events = np.empty((3, _EVENT_RING))
+        event_ids = np.empty((4, _EVENT_RING), dtype=np.int64)
         counts = np.zeros(3, dtype=np.int64)
         fail_time = np.zeros(1)
         branch_start = np.zeros(ne, dtype=np.int64)
@@ -136,7 +131,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 sch_axle[:ns], sch_height[:ns], sch_jump[:ns], sch_rate[:ns],
                 dt, n_out, bracket_fraction, max_cluster, cache, no_trajectory,
                 False, t_metric, params, macc, branch_start,
-                ev_t, ev_elem, ev_branch, ex_t, ex_obs, ex_value, ex_kind,
+                events, event_ids,
                 counts, fail_time)
             status[d, j] = code
             t_end = (n_out - 1) * dt
