@@ -21,7 +21,7 @@ import numpy as np
 from .expm import expm
 from .jit import jit
 from . import status as st
-from .series import row_series, series_order
+from .series import ROW_STRIDE, row_series, series_order
 from .steps import power_rows, step_powers, used_columns
 
 #: Longest bracket in output steps: the step-power block of a regime holds
@@ -234,6 +234,8 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
 
 #: Longest local series a cache slot holds (the bracket keeps it near 20).
 MAX_ORDER = 40
+# propagate_series keeps each row's coefficients in ROW_STRIDE scratch entries.
+assert ROW_STRIDE >= MAX_ORDER + 1
 
 
 @jit
