@@ -8,9 +8,11 @@ import numpy as np
 from . import _validate as check
 from .assembly import assemble_half_car
 from .core import status as st
-from .core.integrator import integrate
+from .core.metrics import ACC_SIZE
 from .core.outputs import reconstruct
-from .core.regime import new_cache
+from .core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, output_sizes,
+                          pack_inputs)
+from .core.regime import new_cache_buffers
 from .errors import SimulationError
 from .result import Extrema, SimulationResult, SwitchEvent
 from .road import Road, schedule
@@ -24,10 +26,9 @@ MAX_CLUSTER = 64
 #: Most regimes a cache holds at once.
 MAX_SLOTS = 32
 
-# simulate() keeps the whole trajectory: the in-kernel metrics stay off.
-_NO_METRIC_ROW = np.zeros(6)
-_NO_METRICS = np.zeros(6)
-_METRIC_ACC = np.zeros(14)
+# simulate() keeps the whole trajectory: the in-kernel metrics stay off
+# (parameters and accumulator zero, no metric row).
+_NO_METRICS = np.zeros(6 + ACC_SIZE)
 
 _MESSAGES = {
     st.EVENT_CLUSTER: (
@@ -52,33 +53,43 @@ _assemble = lru_cache(maxsize=256)(assemble_half_car)
 _schedule = lru_cache(maxsize=256)(schedule)
 
 
+def _new_cache(asm):
+    ne = len(asm.element_names)
+    n_obs = len(asm.observer_names)
+    return new_cache_buffers(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
+                             2 * ne + n_obs, n_obs, MAX_SLOTS)
+
+
 @lru_cache(maxsize=64)
 def _regime_cache(vehicle, dt):
-    """The regime cache of one car and output step (kept across runs)."""
-    asm = _assemble(vehicle)
-    ne = len(asm.element_names)
-    return new_cache(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
-                     2 * ne + len(asm.observer_names), len(asm.observer_names),
-                     MAX_SLOTS)
+    """The regime cache of one car and output step (kept across runs): its
+    float64 and int64 buffers."""
+    return _new_cache(_assemble(vehicle))
 
 
-# Start states by (assembly, schedule), both lru-cached and immutable: the
-# car at rest in static equilibrium, q = E y(0-). Held with the objects, so
+# Kernel inputs by (assembly, schedule), both lru-cached and immutable: the
+# element tables, the road schedule and the start state (the car at rest in
+# static equilibrium, q = E y(0-)), packed once. Held with the objects, so
 # an id is never mistaken for another's.
-_STARTS = {}
+_INPUTS = {}
 
 
-def _start_state(asm, sched):
+def _packed_inputs(asm, sched):
     key = (id(asm), id(sched))
-    hit = _STARTS.get(key)
+    hit = _INPUTS.get(key)
     if hit is not None and hit[0] is asm and hit[1] is sched:
-        return hit[2], hit[3]
-    if len(_STARTS) >= 512:
-        _STARTS.clear()
+        return hit[2]
+    if len(_INPUTS) >= 512:
+        _INPUTS.clear()
     q0 = asm.equilibrium(sched.initial_height)
-    qd0 = np.zeros(asm.n_coordinates)
-    _STARTS[key] = (asm, sched, q0, qd0)
-    return q0, qd0
+    packed = pack_inputs(
+        asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
+        asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
+        asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
+        q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
+        sched.time, sched.axle, sched.height, sched.jump, sched.rate)
+    _INPUTS[key] = (asm, sched, packed)
+    return packed
 
 
 def run_kernel(asm, sched, dt, n_out, cache=None):
@@ -88,46 +99,39 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
     ``state`` (n_out, 2 nq) relative to ``E y``; ``events`` =
     (time, element, branch); ``extrema`` = (time, observer, value, kind).
     Raises :class:`SimulationError` for a non-zero status. ``cache``: a
-    regime cache for this assembly and ``dt`` (a fresh one if None).
+    regime cache for this assembly and ``dt`` (:func:`_regime_cache`; a
+    fresh one if None).
     """
-    nq = asm.n_coordinates
-    ne = len(asm.element_names)
     if cache is None:
-        cache = new_cache(asm.n_branch, nq, asm.offset.shape[1],
-                          2 * ne + len(asm.observer_names),
-                          len(asm.observer_names), MAX_SLOTS)
-    q0, qd0 = _start_state(asm, sched)
-    state = np.empty((n_out, 2 * nq))
-    branch_start = np.empty(ne, dtype=np.int64)
-    counts = np.zeros(3, dtype=np.int64)
-    fail_time = np.zeros(1)
-    capacity = 64 + 8 * len(sched.time) + int(n_out * dt * 16)
+        cache = _new_cache(asm)
+    real_in, int_in = _packed_inputs(asm, sched)
+    ne = asm.n_branch.shape[0]
+    state = np.empty((n_out, 2 * asm.n_coordinates))
+    capacity = 64 + 8 * sched.time.shape[0] + int(n_out * dt * 16)
     while True:
-        events = np.empty((3, capacity))
-        event_ids = np.empty((4, capacity), dtype=np.int64)
-        code = integrate(
-            asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
-            asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
-            asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
-            q0, qd0, sched.initial_height, sched.initial_rate,
-            sched.time, sched.axle, sched.height, sched.jump, sched.rate,
-            dt, n_out, BRACKET_FRACTION, MAX_CLUSTER, cache, state, True,
-            _NO_METRIC_ROW, _NO_METRICS, _METRIC_ACC, branch_start,
-            events, event_ids, counts, fail_time)
+        n_real, n_int = output_sizes(ne, capacity)
+        out_real = np.empty(n_real)
+        out_int = np.empty(n_int, dtype=np.int64)
+        code = integrate_packed(real_in, int_in, dt, n_out, BRACKET_FRACTION,
+                                MAX_CLUSTER, cache[0], cache[1], state, True,
+                                _NO_METRICS, out_real, out_int)
         if code in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
             capacity *= 4
             continue
         break
     if code != st.OK:
         message = _MESSAGES.get(code, "integrator status {code}")
+        fail_time = float(out_real[0])
         raise SimulationError(
-            "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time[0],
-                                          code=code),
-            code, float(fail_time[0]))
-    n_ev, n_ex = int(counts[0]), int(counts[1])
-    return (state, branch_start,
-            (events[0, :n_ev], event_ids[0, :n_ev], event_ids[1, :n_ev]),
-            (events[1, :n_ex], event_ids[2, :n_ex], events[2, :n_ex], event_ids[3, :n_ex]))
+            "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
+            code, fail_time)
+    n_ev, n_ex = int(out_int[0]), int(out_int[1])
+    # Rows of the event buffers: see halfcar.core.integrator (SWITCH_TIME, ...).
+    ev = out_real[OUT_REAL_HEAD:].reshape(3, capacity)
+    ids = out_int[OUT_INT_HEAD + ne:].reshape(4, capacity)
+    return (state, out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne],
+            (ev[0, :n_ev], ids[0, :n_ev], ids[1, :n_ev]),
+            (ev[1, :n_ex], ids[2, :n_ex], ev[2, :n_ex], ids[3, :n_ex]))
 
 
 def simulate(vehicle, road, speed, duration, dt):

@@ -82,6 +82,9 @@ def bracketed_root(c, order, lo, hi, f_lo, f_hi):
     Returns the first float at or after the crossing (the side of ``f_hi``),
     so the state there is never before the event.
     """
+    # One exit, while loops with flags: an early return (or a ``break``)
+    # leaves numba reference-count updates on ``c`` that it cannot prune,
+    # two atomic operations per call.
     if f_hi == 0.0:
         return hi
     hi_positive = f_hi > 0.0
@@ -92,9 +95,15 @@ def bracketed_root(c, order, lo, hi, f_lo, f_hi):
     dx_old = hi - lo
     dx = dx_old
     f, df = poly_value_slope(c, order, x)
-    for _ in range(_MAX_ITERATIONS):
+    root = np.nan
+    iteration = 0
+    searching = True
+    while searching and iteration < _MAX_ITERATIONS:
+        iteration += 1
         if f == 0.0:
-            return x
+            root = x
+            searching = False
+            continue
         if (f > 0.0) == hi_positive:
             hi = x
         else:
@@ -111,20 +120,21 @@ def bracketed_root(c, order, lo, hi, f_lo, f_hi):
             dx = 0.5 * (hi - lo)
             x = lo + dx
         if x <= lo or x >= hi or dx == 0.0:
-            break
-        f, df = poly_value_slope(c, order, x)
-        if abs(dx) <= 2.2e-16 * abs(x):
-            break
-    # Close the bracket to adjacent floats: step towards hi until past the root.
-    for _ in range(8):
-        if lo < x < hi:
-            f = poly_value(c, order, x)
-            if f == 0.0 or (f > 0.0) == hi_positive:
-                return x
-            x = np.nextafter(x, hi)
+            searching = False
         else:
-            break
-    return hi
+            f, df = poly_value_slope(c, order, x)
+            searching = abs(dx) > 2.2e-16 * abs(x)
+    # Close the bracket to adjacent floats: step towards hi until past the root.
+    steps = 0
+    while root != root and steps < 8 and lo < x < hi:
+        f = poly_value(c, order, x)
+        if f == 0.0 or (f > 0.0) == hi_positive:
+            root = x
+        else:
+            x = np.nextafter(x, hi)
+            steps += 1
+    c.shape  # noqa: B018 -- c lives to the exit on every path (see above)
+    return hi if root != root else root
 
 
 @jit
@@ -169,27 +179,31 @@ def first_crossing(c, order, h, direction, zero_start, work):
     if shift > 0:
         for j in range(p_order + 1):
             c[j] = c[j + shift]
-    p = c
-    p0 = p[0]
+    p0 = c[0]
+    # One exit (see bracketed_root).
+    tau = -1.0
     if p0 == 0.0:
-        return -1.0
-    if direction > 0 and p0 > 0.0:
-        return 0.0
-    positive = p0 > 0.0
-    p_h = poly_value(p, p_order, h)
-    # Derivative coefficients of p, for its extremum.
-    for j in range(p_order):
-        work[j] = (j + 1) * p[j + 1]
-    d0 = work[0] if p_order > 0 else 0.0
-    d_h = poly_value(work, p_order - 1, h) if p_order > 0 else 0.0
-    if d0 * d_h < 0.0:
-        t_ext = bracketed_root(work, p_order - 1, 0.0, h, d0, d_h)
-        p_ext = poly_value(p, p_order, t_ext)
-        if (p_ext > 0.0) != positive or p_ext == 0.0:
-            return bracketed_root(p, p_order, 0.0, t_ext, p0, p_ext)
-        if (p_h > 0.0) != positive or p_h == 0.0:
-            return bracketed_root(p, p_order, t_ext, h, p_ext, p_h)
-        return -1.0
-    if (p_h > 0.0) != positive or p_h == 0.0:
-        return bracketed_root(p, p_order, 0.0, h, p0, p_h)
-    return -1.0
+        tau = -1.0
+    elif direction > 0 and p0 > 0.0:
+        tau = 0.0
+    else:
+        positive = p0 > 0.0
+        p_h = poly_value(c, p_order, h)
+        # Derivative coefficients of the polynomial, for its extremum.
+        for j in range(p_order):
+            work[j] = (j + 1) * c[j + 1]
+        d0 = work[0] if p_order > 0 else 0.0
+        d_h = poly_value(work, p_order - 1, h) if p_order > 0 else 0.0
+        crosses_h = (p_h > 0.0) != positive or p_h == 0.0
+        if d0 * d_h < 0.0:
+            t_ext = bracketed_root(work, p_order - 1, 0.0, h, d0, d_h)
+            p_ext = poly_value(c, p_order, t_ext)
+            if (p_ext > 0.0) != positive or p_ext == 0.0:
+                tau = bracketed_root(c, p_order, 0.0, t_ext, p0, p_ext)
+            elif crosses_h:
+                tau = bracketed_root(c, p_order, t_ext, h, p_ext, p_h)
+        elif crosses_h:
+            tau = bracketed_root(c, p_order, 0.0, h, p0, p_h)
+    c.shape  # noqa: B018 -- both arrays live to the exit (see bracketed_root)
+    work.shape  # noqa: B018
+    return tau

@@ -238,13 +238,82 @@ MAX_ORDER = 40
 assert ROW_STRIDE >= MAX_ORDER + 1
 
 
+# Header of a regime cache's int64 buffer: its dimensions.
+CACHE_HEADER = 6
+_N_REGIMES, _N_SLOTS, _N_MECH, _SIZE, _N_GUARDS, _N_OBSERVERS = range(CACHE_HEADER)
+
+
+@jit(inline="always")
+def _pad(count):
+    """A section's length rounded up to 8 entries: every section of a cache
+    buffer starts on a 64-byte boundary relative to the buffer."""
+    return (count + 7) // 8 * 8
+
+
 @jit
-def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots):
-    """Allocate a regime cache: a tuple of arrays the integrator fills lazily.
+def _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers):
+    """Lengths of a regime cache's float64 and int64 buffers: the sections
+    of :func:`cache_views`, in its order (it checks the totals)."""
+    terms = MAX_ORDER + 1
+    n_real = (_pad(n_slots * size * size) + 2 * _pad(n_slots * n * size) + _pad(n_slots)
+              + 2 * _pad(n_slots * n_guards * size)
+              + _pad(n_slots * n_guards * size * terms)
+              + _pad(n_slots * (n_observers + n) * size * terms)
+              + _pad(n_slots * size * n * MAX_BRACKET_STEPS)
+              + _pad(n_slots * size * MAX_BRACKET_STEPS))
+    n_int = (_pad(CACHE_HEADER) + _pad(n_regimes) + _pad(n_slots) + _pad(1) + _pad(n_slots)
+             + _pad(2 * n_slots) + _pad(n_slots) + 2 * _pad(n_slots * n_guards)
+             + _pad(n_slots * (COLS_GUARD0 + n_guards)))
+    return n_real, n_int
+
+
+@jit(inline="always")
+def _cut(buf, at, count):
+    """``buf[at:at + count]`` and where the next section starts."""
+    return buf[at:at + count], at + _pad(count)
+
+
+@jit
+def new_cache_buffers(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots):
+    """Allocate a regime cache as two flat buffers, float64 and int64.
 
     It stays valid for one assembly, output step and bracket fraction, and
     may be reused across runs of that combination (same results, bit for
-    bit: a slot holds exactly what a fresh computation would).
+    bit: a slot holds exactly what a fresh computation would). Two buffers
+    cross the boundary from Python at the cost of two arrays, not of
+    nineteen; :func:`cache_views` cuts the arrays the integrator uses.
+
+    Returns
+    -------
+    real : ndarray, shape (n_real,)
+    ints : ndarray of int, shape (n_int,)
+        Starts with the dimensions (``CACHE_HEADER`` entries).
+    """
+    n_regimes = 1
+    for b in n_branch:
+        n_regimes *= b
+    n_slots = min(n_regimes, max_slots)
+    n = 2 * n_coordinates
+    size = n + 2 * n_road + 1
+    n_real, n_int = _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers)
+    real = np.zeros(n_real)
+    ints = np.zeros(n_int, dtype=np.int64)
+    ints[_N_REGIMES] = n_regimes
+    ints[_N_SLOTS] = n_slots
+    ints[_N_MECH] = n
+    ints[_SIZE] = size
+    ints[_N_GUARDS] = n_guards
+    ints[_N_OBSERVERS] = n_observers
+    cache = cache_views(real, ints)
+    cache[0][:] = -1      # slot_of: no regime cached
+    cache[1][:] = -1      # slot_regime: no slot used
+    cache[18][:, :] = size  # slot_cols: every column until filled
+    return real, ints
+
+
+@jit
+def cache_views(real, ints):
+    """The arrays of a regime cache, as views of its two buffers.
 
     Returns
     -------
@@ -262,28 +331,62 @@ def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots)
         non-zero (``COLS_*``), ``slot_order`` the series orders over a
         bracket and over one output step (``ORDER_*``).
     """
-    n_regimes = 1
-    for b in n_branch:
-        n_regimes *= b
-    n_slots = min(n_regimes, max_slots)
-    n = 2 * n_coordinates
-    size = n + 2 * n_road + 1
-    return (np.full(n_regimes, -1, dtype=np.int64),
-            np.full(n_slots, -1, dtype=np.int64),
-            np.zeros(1, dtype=np.int64),
-            np.zeros((n_slots, size, size)),
-            np.zeros((n_slots, n, size)),
-            np.zeros((n_slots, n, size)),
-            np.zeros(n_slots, dtype=np.int64),
-            np.zeros(n_slots),
-            np.zeros((n_slots, 2), dtype=np.int64),
-            np.zeros(n_slots, dtype=np.int64),
-            np.zeros((n_slots, n_guards), dtype=np.int64),
-            np.zeros((n_slots, n_guards), dtype=np.int64),
-            np.zeros((n_slots, n_guards, size)),
-            np.zeros((n_slots, n_guards, size)),
-            np.zeros((n_slots, n_guards, size, MAX_ORDER + 1)),
-            np.zeros((n_slots, n_observers + n, size, MAX_ORDER + 1)),
-            np.zeros((n_slots, size, n * MAX_BRACKET_STEPS)),
-            np.zeros((n_slots, size, MAX_BRACKET_STEPS)),
-            np.full((n_slots, COLS_GUARD0 + n_guards), size, dtype=np.int64))
+    n_regimes = ints[_N_REGIMES]
+    n_slots = ints[_N_SLOTS]
+    n = ints[_N_MECH]
+    size = ints[_SIZE]
+    n_guards = ints[_N_GUARDS]
+    n_obs = ints[_N_OBSERVERS]
+    terms = MAX_ORDER + 1
+    n_v = n_obs + n
+    width = n * MAX_BRACKET_STEPS
+    at = 0
+    flat, at = _cut(real, at, n_slots * size * size)
+    slot_z = flat.reshape((n_slots, size, size))
+    flat, at = _cut(real, at, n_slots * n * size)
+    slot_phi_dt = flat.reshape((n_slots, n, size))
+    flat, at = _cut(real, at, n_slots * n * size)
+    slot_phi_br = flat.reshape((n_slots, n, size))
+    slot_hmax, at = _cut(real, at, n_slots)
+    flat, at = _cut(real, at, n_slots * n_guards * size)
+    slot_grow = flat.reshape((n_slots, n_guards, size))
+    flat, at = _cut(real, at, n_slots * n_guards * size)
+    slot_gdrow = flat.reshape((n_slots, n_guards, size))
+    flat, at = _cut(real, at, n_slots * n_guards * size * terms)
+    slot_gser = flat.reshape((n_slots, n_guards, size, terms))
+    flat, at = _cut(real, at, n_slots * n_v * size * terms)
+    slot_vser = flat.reshape((n_slots, n_v, size, terms))
+    flat, at = _cut(real, at, n_slots * size * width)
+    slot_steps = flat.reshape((n_slots, size, width))
+    flat, at = _cut(real, at, n_slots * size * MAX_BRACKET_STEPS)
+    slot_metric = flat.reshape((n_slots, size, MAX_BRACKET_STEPS))
+    assert at == real.shape[0]
+    at = _pad(CACHE_HEADER)
+    slot_of, at = _cut(ints, at, n_regimes)
+    slot_regime, at = _cut(ints, at, n_slots)
+    next_slot, at = _cut(ints, at, 1)
+    slot_mb, at = _cut(ints, at, n_slots)
+    iflat, at = _cut(ints, at, 2 * n_slots)
+    slot_order = iflat.reshape((n_slots, 2))
+    slot_ng, at = _cut(ints, at, n_slots)
+    iflat, at = _cut(ints, at, n_slots * n_guards)
+    slot_gelem = iflat.reshape((n_slots, n_guards))
+    iflat, at = _cut(ints, at, n_slots * n_guards)
+    slot_gtarget = iflat.reshape((n_slots, n_guards))
+    n_c = COLS_GUARD0 + n_guards
+    iflat, at = _cut(ints, at, n_slots * n_c)
+    slot_cols = iflat.reshape((n_slots, n_c))
+    assert at == ints.shape[0]
+    return (slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
+            slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
+            slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
+            slot_cols)
+
+
+@jit
+def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots):
+    """Allocate a regime cache: the tuple of :func:`cache_views` on fresh
+    buffers (:func:`new_cache_buffers`), for callers inside numba."""
+    real, ints = new_cache_buffers(n_branch, n_coordinates, n_road, n_guards,
+                                   n_observers, max_slots)
+    return cache_views(real, ints)

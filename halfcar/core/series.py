@@ -72,7 +72,7 @@ def row_series(row, generator, order, out):
             out[col, j] = acc / j
 
 
-@jit(inline="always")
+@jit
 def series_coefficients(table, slot, row, state, order, n_cols, out, out0):
     """Polynomial coefficients ``out[out0 + j] = rows[j] . z`` for
     ``j = 0 .. order``, ``rows = table[slot, row]`` (a regime cache's series
@@ -116,8 +116,18 @@ def propagate_series(rows, slot, row0, state, tau, order, n_mech, n_cols, out, t
     ``tmp`` is scratch of ``ROW_STRIDE * n_mech`` entries.
     """
     size = state.shape[0]
+    # The coefficients: series_coefficients written out (a call from this
+    # loop keeps a reference-count pair per row that numba cannot prune).
     for i in range(n_mech):
-        series_coefficients(rows, slot, row0 + i, state, order, n_cols, tmp, i * ROW_STRIDE)
+        base = i * ROW_STRIDE
+        r = row0 + i
+        a = state[0]
+        for j in range(order + 1):
+            tmp[base + j] = rows[slot, r, 0, j] * a
+        for c in range(1, n_cols):
+            a = state[c]
+            for j in range(order + 1):
+                tmp[base + j] += rows[slot, r, c, j] * a
     i = 0
     while i + 4 <= n_mech:
         b0 = i * ROW_STRIDE  # offsets into tmp, not views (no reference counts)
