@@ -10,8 +10,7 @@ from .assembly import assemble_half_car
 from .core import status as st
 from .core.metrics import ACC_SIZE
 from .core.outputs import reconstruct
-from .core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, output_sizes,
-                          pack_inputs)
+from .core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
 from .core.regime import new_cache_buffers
 from .errors import SimulationError
 from .result import Extrema, SimulationResult, SwitchEvent
@@ -75,6 +74,7 @@ _INPUTS = {}
 
 
 def _packed_inputs(asm, sched):
+    """``(real, ints, n_elements, n_breakpoints, 2 nq)`` of (asm, sched)."""
     key = (id(asm), id(sched))
     hit = _INPUTS.get(key)
     if hit is not None and hit[0] is asm and hit[1] is sched:
@@ -88,6 +88,7 @@ def _packed_inputs(asm, sched):
         asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
         q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
         sched.time, sched.axle, sched.height, sched.jump, sched.rate)
+    packed = (*packed, asm.n_branch.shape[0], sched.time.shape[0], 2 * asm.n_coordinates)
     _INPUTS[key] = (asm, sched, packed)
     return packed
 
@@ -104,34 +105,35 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
     """
     if cache is None:
         cache = _new_cache(asm)
-    real_in, int_in = _packed_inputs(asm, sched)
-    ne = asm.n_branch.shape[0]
-    state = np.empty((n_out, 2 * asm.n_coordinates))
-    capacity = 64 + 8 * sched.time.shape[0] + int(n_out * dt * 16)
+    real_in, int_in, ne, n_breaks, n_state = _packed_inputs(asm, sched)
+    state = np.empty((n_out, n_state))
+    capacity = 64 + 8 * n_breaks + int(n_out * dt * 16)
     while True:
-        n_real, n_int = output_sizes(ne, capacity)
-        out_real = np.empty(n_real)
-        out_int = np.empty(n_int, dtype=np.int64)
+        out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
+        out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
         code = integrate_packed(real_in, int_in, dt, n_out, BRACKET_FRACTION,
                                 MAX_CLUSTER, cache[0], cache[1], state, True,
                                 _NO_METRICS, out_real, out_int)
-        if code in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
-            capacity *= 4
-            continue
-        break
-    if code != st.OK:
-        message = _MESSAGES.get(code, "integrator status {code}")
-        fail_time = float(out_real[0])
-        raise SimulationError(
-            "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
-            code, fail_time)
+        if code == st.OK:
+            break
+        if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
+            message = _MESSAGES.get(code, "integrator status {code}")
+            fail_time = float(out_real[0])
+            raise SimulationError(
+                "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
+                code, fail_time)
+        capacity *= 4
     n_ev, n_ex = int(out_int[0]), int(out_int[1])
-    # Rows of the event buffers: see halfcar.core.integrator (SWITCH_TIME, ...).
-    ev = out_real[OUT_REAL_HEAD:].reshape(3, capacity)
-    ids = out_int[OUT_INT_HEAD + ne:].reshape(4, capacity)
+    # Row r of an event buffer starts at head + r capacity (flat slices: a
+    # reshape first would cost as much again). Rows: SWITCH_TIME,
+    # EXTREMUM_TIME, EXTREMUM_VALUE; SWITCH_ELEMENT, SWITCH_BRANCH,
+    # EXTREMUM_OBSERVER, EXTREMUM_KIND (halfcar.core.integrator).
+    r, i = OUT_REAL_HEAD, OUT_INT_HEAD + ne
+    c = capacity
     return (state, out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne],
-            (ev[0, :n_ev], ids[0, :n_ev], ids[1, :n_ev]),
-            (ev[1, :n_ex], ids[2, :n_ex], ev[2, :n_ex], ids[3, :n_ex]))
+            (out_real[r:r + n_ev], out_int[i:i + n_ev], out_int[i + c:i + c + n_ev]),
+            (out_real[r + c:r + c + n_ex], out_int[i + 2 * c:i + 2 * c + n_ex],
+             out_real[r + 2 * c:r + 2 * c + n_ex], out_int[i + 3 * c:i + 3 * c + n_ex]))
 
 
 def simulate(vehicle, road, speed, duration, dt):

@@ -186,30 +186,38 @@ def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
 
 
 @jit
-def _clearly_settled(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot, z,
-                     time_scale):
-    """Whether every switching guard of a cached regime keeps the flow in,
-    by a margin far beyond the tolerances of :func:`select_branches`
-    (``g`` well below zero, or at zero with ``g'`` clearly negative).
+def _guard_state(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot, z,
+                 time_scale, g_val, g_der, zero_mark, g_side):
+    """The guards of cached regime ``slot`` at ``z``: value, rate, whether
+    at zero (within round-off) and the side each is on (at zero: the side
+    it moves to), written to ``g_val, g_der, zero_mark, g_side``.
 
-    A shortcut only: False sends the caller to :func:`select_branches`.
-    The margins (1e3 on the zero test, 1e-9 against 1e-12 on the rate) keep
-    it to cases that function decides the same way, away from round-off.
+    Returns whether every switching guard clearly keeps the flow in, by a
+    margin far beyond the tolerances of :func:`select_branches` (``g`` well
+    below zero, or at zero with ``g'`` clearly negative): a shortcut only,
+    False sends the caller to :func:`select_branches`. The margins (1e3 on
+    the zero test, 1e-9 against 1e-12 on the rate) keep it to cases that
+    function decides the same way, away from round-off.
     """
+    settled = True
     for gi in range(slot_ng[slot]):
-        if slot_gtarget[slot, gi] < 0:
-            continue  # an observer
         n_cols = slot_cols[slot, COLS_GUARD0 + gi]
         g, scale = _dot_scale_slot(slot_grow, slot, gi, z, n_cols)
         rate, rate_scale = _dot_scale_slot(slot_gdrow, slot, gi, z, n_cols)
-        tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
-        if g < -1e3 * tol:
-            continue
-        # At zero (the event leaves g ~ ulp on either side) and moving in.
-        if abs(g) <= 0.5 * tol and rate < -1e-9 * rate_scale:
-            continue
-        return False
-    return True
+        g_val[gi] = g
+        g_der[gi] = rate
+        zero_mark[gi] = _at_zero(g, scale, rate, time_scale)
+        g_side[gi] = 0.0
+        if not zero_mark[gi] and g != 0.0:
+            g_side[gi] = 1.0 if g > 0.0 else -1.0
+        elif rate != 0.0:
+            g_side[gi] = 1.0 if rate > 0.0 else -1.0
+        if slot_gtarget[slot, gi] >= 0 and settled:
+            tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
+            # Well inside, or at zero (the event leaves g ~ ulp on either
+            # side) and moving in.
+            settled = g < -1e3 * tol or (abs(g) <= 0.5 * tol and rate < -1e-9 * rate_scale)
+    return settled
 
 
 @jit
@@ -432,6 +440,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     k = 0
     events_this_step = 0
     first = True
+    # The guards of the regime ahead are already evaluated at z (by the
+    # settling shortcut): the regime lookup need not repeat it.
+    guards_known = False
 
     while True:
         # ---- scheduled road events at the current time (and the start) ----
@@ -474,12 +485,19 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             _shift_road(z, offset, nq, nr, -1.0)
             for e in range(ne):
                 old_branch[e] = branch[e]
-            status = select_branches(z, branch, minv, elem_a, elem_b, offset,
-                                     br_k, br_c, br_f0, br_has_guard,
-                                     guard_rows, zmat, v1, v2, v3, t + dt,
-                                     n_branch, slot_of, slot_z)
-            if status != st.OK:
-                break
+            # As after a switch: a cached regime whose guards clearly keep
+            # the flow in needs no full test (most breakpoints move no branch).
+            target = slot_of[regime_index(branch, n_branch)]
+            guards_known = target >= 0 and _guard_state(
+                slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
+                t + dt, g_val, g_der, zero_mark, g_side)
+            if not guards_known:
+                status = select_branches(z, branch, minv, elem_a, elem_b, offset,
+                                         br_k, br_c, br_f0, br_has_guard,
+                                         guard_rows, zmat, v1, v2, v3, t + dt,
+                                         n_branch, slot_of, slot_z)
+                if status != st.OK:
+                    break
             if first:
                 for e in range(ne):
                     branch_start[e] = branch[e]
@@ -508,18 +526,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     break
                 slot_of[rid] = slot
                 slot_regime[slot] = rid
-            for gi in range(slot_ng[slot]):
-                g_cols = slot_cols[slot, COLS_GUARD0 + gi]
-                g, scale = _dot_scale_slot(slot_grow, slot, gi, z, g_cols)
-                g_val[gi] = g
-                g_der[gi], _ = _dot_scale_slot(slot_gdrow, slot, gi, z, g_cols)
-                zero_mark[gi] = _at_zero(g, scale, g_der[gi], t + dt)
-                # The side a guard is on; at zero, the side it moves to.
-                g_side[gi] = 0.0
-                if not zero_mark[gi] and g != 0.0:
-                    g_side[gi] = 1.0 if g > 0.0 else -1.0
-                elif g_der[gi] != 0.0:
-                    g_side[gi] = 1.0 if g_der[gi] > 0.0 else -1.0
+            if not guards_known:
+                _guard_state(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot,
+                             z, t + dt, g_val, g_der, zero_mark, g_side)
+            guards_known = False
         first = False
 
         # ---- output at t when t is on the grid (after events at t) ----
@@ -761,9 +771,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # Usually the new regime is cached and the flow clearly stays in
             # it: then its guard rows settle it; otherwise the full test.
             target = slot_of[regime_index(branch, n_branch)]
-            if target < 0 or not _clearly_settled(
-                    slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
-                    t + dt):
+            guards_known = target >= 0 and _guard_state(
+                slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
+                t + dt, g_val, g_der, zero_mark, g_side)
+            if not guards_known:
                 status = select_branches(z, branch, minv, elem_a, elem_b, offset,
                                          br_k, br_c, br_f0, br_has_guard,
                                          guard_rows, zmat, v1, v2, v3, t + dt,

@@ -17,61 +17,73 @@ _MAX_ITERATIONS = 200
 
 @jit(inline="always")
 def poly_value(c, order, tau):
-    """``sum_j c[j] tau^j``: even and odd parts, ``E(y) + tau O(y)`` with
-    ``y = tau^2``, by two interleaved Horner chains of half the length (the
-    locator waits on each value, so the length of the chain is the cost)."""
-    if order < 3:
+    """``sum_j c[j] tau^j`` by four interleaved Horner chains in
+    ``y = tau^4`` (``P_r(y) = sum_i c[4 i + r] y^i``, then
+    ``P_0 + tau P_1 + tau^2 (P_2 + tau P_3)``): the locator waits on each
+    value, so the length of the chain is the cost, a quarter of plain
+    Horner's."""
+    if order < 4:
         acc = c[order]
         for j in range(order - 1, -1, -1):
             acc = acc * tau + c[j]
         return acc
-    y = tau * tau
-    m = order // 2
-    if order % 2 == 1:
-        e = c[2 * m]
-        o = c[2 * m + 1]
-        top = m - 1
-    else:
-        e = c[2 * m] * y + c[2 * m - 2]
-        o = c[2 * m - 1]
-        top = m - 2
-    for i in range(top, -1, -1):
-        e = e * y + c[2 * i]
-        o = o * y + c[2 * i + 1]
-    return e + tau * o
+    x2 = tau * tau
+    y = x2 * x2
+    top = order // 4
+    rest = order - 4 * top
+    # Chains without a coefficient at the top power start from zero (exact).
+    p0 = c[4 * top]
+    p1 = c[4 * top + 1] if rest >= 1 else 0.0
+    p2 = c[4 * top + 2] if rest >= 2 else 0.0
+    p3 = c[4 * top + 3] if rest >= 3 else 0.0
+    for i in range(top - 1, -1, -1):
+        b = 4 * i
+        p0 = p0 * y + c[b]
+        p1 = p1 * y + c[b + 1]
+        p2 = p2 * y + c[b + 2]
+        p3 = p3 * y + c[b + 3]
+    return (p0 + tau * p1) + x2 * (p2 + tau * p3)
 
 
 @jit(inline="always")
 def poly_value_slope(c, order, tau):
-    """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``: with
-    ``p = E(y) + tau O(y)``, ``p' = O(y) + 2 tau (E'(y) + tau O'(y))``."""
-    if order < 3:
+    """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``, by the four
+    chains of :func:`poly_value` and their derivatives in ``y = tau^4``:
+    ``p' = P_1 + 2 tau P_2 + 3 tau^2 P_3 + 4 tau^3 (P_0' + tau P_1' +
+    tau^2 (P_2' + tau P_3'))``."""
+    if order < 4:
         value = c[order]
         slope = 0.0
         for j in range(order - 1, -1, -1):
             slope = slope * tau + value
             value = value * tau + c[j]
         return value, slope
-    y = tau * tau
-    m = order // 2
-    de = 0.0
-    do = 0.0
-    if order % 2 == 1:
-        e = c[2 * m]
-        o = c[2 * m + 1]
-        top = m - 1
-    else:
-        e = c[2 * m]
-        de = e
-        e = e * y + c[2 * m - 2]
-        o = c[2 * m - 1]
-        top = m - 2
-    for i in range(top, -1, -1):
-        de = de * y + e
-        do = do * y + o
-        e = e * y + c[2 * i]
-        o = o * y + c[2 * i + 1]
-    return e + tau * o, o + 2.0 * tau * (de + tau * do)
+    x2 = tau * tau
+    y = x2 * x2
+    top = order // 4
+    rest = order - 4 * top
+    p0 = c[4 * top]
+    p1 = c[4 * top + 1] if rest >= 1 else 0.0
+    p2 = c[4 * top + 2] if rest >= 2 else 0.0
+    p3 = c[4 * top + 3] if rest >= 3 else 0.0
+    d0 = 0.0
+    d1 = 0.0
+    d2 = 0.0
+    d3 = 0.0
+    for i in range(top - 1, -1, -1):
+        b = 4 * i
+        d0 = d0 * y + p0
+        d1 = d1 * y + p1
+        d2 = d2 * y + p2
+        d3 = d3 * y + p3
+        p0 = p0 * y + c[b]
+        p1 = p1 * y + c[b + 1]
+        p2 = p2 * y + c[b + 2]
+        p3 = p3 * y + c[b + 3]
+    value = (p0 + tau * p1) + x2 * (p2 + tau * p3)
+    slope = (p1 + 2.0 * tau * p2 + 3.0 * x2 * p3) + \
+        4.0 * tau * x2 * ((d0 + tau * d1) + x2 * (d2 + tau * d3))
+    return value, slope
 
 
 @jit(inline="always")
@@ -111,6 +123,17 @@ def bracketed_root(c, order, lo, hi, f_lo, f_hi):
         newton = df != 0.0
         if newton:
             x_new = x - f / df
+            if x_new == x:
+                # The step is below one float: converged (bisecting on
+                # would only wander off and back). On the far side of the
+                # crossing x is the answer; on the near side the closing
+                # steps below start from the next float.
+                if (f > 0.0) == hi_positive:
+                    root = x
+                else:
+                    x = np.nextafter(x, hi)
+                searching = False
+                continue
             newton = lo < x_new < hi and abs(2.0 * f) <= abs(dx_old * df)
         dx_old = dx
         if newton:
@@ -189,21 +212,23 @@ def first_crossing(c, order, h, direction, zero_start, work):
     else:
         positive = p0 > 0.0
         p_h = poly_value(c, p_order, h)
-        # Derivative coefficients of the polynomial, for its extremum.
-        for j in range(p_order):
-            work[j] = (j + 1) * c[j + 1]
-        d0 = work[0] if p_order > 0 else 0.0
-        d_h = poly_value(work, p_order - 1, h) if p_order > 0 else 0.0
-        crosses_h = (p_h > 0.0) != positive or p_h == 0.0
-        if d0 * d_h < 0.0:
-            t_ext = bracketed_root(work, p_order - 1, 0.0, h, d0, d_h)
-            p_ext = poly_value(c, p_order, t_ext)
-            if (p_ext > 0.0) != positive or p_ext == 0.0:
-                tau = bracketed_root(c, p_order, 0.0, t_ext, p0, p_ext)
-            elif crosses_h:
-                tau = bracketed_root(c, p_order, t_ext, h, p_ext, p_h)
-        elif crosses_h:
+        if (p_h > 0.0) != positive or p_h == 0.0:
+            # Opposite signs at the ends: with at most one extremum inside,
+            # exactly one crossing (no need to locate the extremum).
             tau = bracketed_root(c, p_order, 0.0, h, p0, p_h)
+        elif p_order > 1:
+            # The same sign at both ends: a double crossing is possible only
+            # if the polynomial turns inside, at the extremum (a root of its
+            # derivative) that must then lie across zero.
+            for j in range(p_order):
+                work[j] = (j + 1) * c[j + 1]
+            d0 = work[0]
+            d_h = poly_value(work, p_order - 1, h)
+            if d0 * d_h < 0.0:
+                t_ext = bracketed_root(work, p_order - 1, 0.0, h, d0, d_h)
+                p_ext = poly_value(c, p_order, t_ext)
+                if (p_ext > 0.0) != positive or p_ext == 0.0:
+                    tau = bracketed_root(c, p_order, 0.0, t_ext, p0, p_ext)
     c.shape  # noqa: B018 -- both arrays live to the exit (see bracketed_root)
     work.shape  # noqa: B018
     return tau

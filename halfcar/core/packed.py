@@ -116,12 +116,6 @@ def unpack_inputs(real, ints):
             road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope)
 
 
-def output_sizes(n_elements, capacity):
-    """Lengths of the float64 and int64 output buffers for ``capacity``
-    events and extrema."""
-    return OUT_REAL_HEAD + 3 * capacity, OUT_INT_HEAD + n_elements + 4 * capacity
-
-
 @jit
 def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
                      cache_real, cache_int, out_state, keep_trajectory, metric,
@@ -138,9 +132,11 @@ def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
         A regime cache (:func:`halfcar.core.regime.new_cache_buffers`).
     metric : ndarray, shape (6 + ACC_SIZE + 2 nq + nr,)
         Metric parameters, accumulator (written when on) and row.
-    out_real, out_int : ndarray
-        Written (:func:`output_sizes`): ``fail_time`` then the float event
-        buffer; ``counts``, ``branch_start`` then the integer event buffer.
+    out_real, out_int : ndarray, shapes (OUT_REAL_HEAD + 3 capacity,),
+            (OUT_INT_HEAD + ne + 4 capacity,)
+        Written: ``fail_time`` then the float event buffer; ``counts``,
+        ``branch_start`` then the integer event buffer (rows as in
+        :func:`integrate`, each ``capacity`` long).
 
     Returns
     -------
