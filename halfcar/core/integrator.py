@@ -25,7 +25,7 @@ from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_METRIC, COLS_S
                      MAX_BRACKET_STEPS, ORDER_BRACKET, ORDER_SHORT, assemble_generator,
                      fill_slot, regime_index)
 from .series import ROW_STRIDE, propagate_series, series_coefficients
-from .steps import apply_columns
+from .steps import apply_columns, apply_four_columns
 from . import status as st
 
 # Relative size below which a guard value or derivative counts as zero.
@@ -708,8 +708,11 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 k_end = k - 1 + m_steps  # t_end is that output
             m_out = k_end - k
             if keep_trajectory and m_out > 0:
-                apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS], 0, m_out * n,
-                              flat_out, k * n)
+                if slot_cols[slot, COLS_STEPS] == 4:
+                    apply_four_columns(slot_steps, slot, z, 0, m_out * n, flat_out, k * n)
+                else:
+                    apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS], 0,
+                                  m_out * n, flat_out, k * n)
             if metrics_on and m_out > 0:
                 # The batch starts with the pending sample, if any (no view
                 # of pvals: a view passed on costs atomic reference counts).

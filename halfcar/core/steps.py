@@ -127,3 +127,24 @@ def apply_columns(blocks, slot, z, n_cols, col0, width, out, out0):
         for r in range(width):
             dst[r] += p0[r] * a
         c += 1
+
+
+@jit
+def apply_four_columns(blocks, slot, z, col0, width, out, out0):
+    """:func:`apply_columns` for ``n_cols = 4`` (the mechanical state of a
+    2-DOF car), in one pass instead of two: the same sums in the same
+    order, ``((c0 + c1) + c2) + c3``, so the same bits. A separate kernel
+    (the caller picks it): a branch inside :func:`apply_columns` would
+    cost it reference counts on its views."""
+    block = blocks[slot]
+    dst = out[out0:out0 + width]
+    p0 = block[0, col0:col0 + width]
+    p1 = block[1, col0:col0 + width]
+    p2 = block[2, col0:col0 + width]
+    p3 = block[3, col0:col0 + width]
+    a = z[0]
+    b = z[1]
+    d = z[2]
+    e = z[3]
+    for r in range(width):
+        dst[r] = p0[r] * a + p1[r] * b + p2[r] * d + p3[r] * e
