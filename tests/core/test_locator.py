@@ -64,3 +64,44 @@ def test_no_crossing_and_already_outside():
     assert first_crossing(np.array([-1.0, 0.1, 0.0]), 2, 1.0, 1, False, work) == -1.0
     # A switching guard already positive at the start points out at once.
     assert first_crossing(np.array([0.5, 0.1, 0.0]), 2, 1.0, 1, False, work) == 0.0
+
+
+@settings(max_examples=100, deadline=None)
+@given(order=st.integers(0, 30), seed=st.integers(0, 2**31), tau=st.floats(-1.0, 1.0))
+def test_value_and_slope_against_exact_rational_sums(order, seed, tau):
+    # Oracle: the polynomial summed exactly in rationals (fractions), the
+    # float coefficients and tau taken as exact. Four Horner chains in tau^4
+    # stay within 1e-15 of sum |c_j tau^j| (value) and of the slope's sum.
+    from fractions import Fraction
+    rng = np.random.default_rng(seed)
+    c = np.full(order + 4, 1e300)  # entries past the order must not be read
+    c[:order + 1] = rng.normal(size=order + 1) / np.array(
+        [float(math.factorial(j)) for j in range(order + 1)])
+    exact = sum(Fraction(float(c[j])) * Fraction(tau) ** j for j in range(order + 1))
+    exact_slope = sum(j * Fraction(float(c[j])) * Fraction(tau) ** (j - 1)
+                      for j in range(1, order + 1))
+    scale = sum(abs(c[j]) * abs(tau) ** j for j in range(order + 1))
+    slope_scale = sum(j * abs(c[j]) * abs(tau) ** (j - 1) for j in range(1, order + 1))
+    value, slope = poly_value_slope(c, order, tau)
+    assert abs(poly_value(c, order, tau) - float(exact)) <= 1e-15 * scale
+    assert abs(value - float(exact)) <= 1e-15 * scale
+    assert abs(slope - float(exact_slope)) <= 1e-15 * slope_scale
+
+
+@settings(max_examples=300, deadline=None)
+@given(fraction=st.floats(0.02, 0.98), omega=st.floats(1.0, 60.0))
+def test_first_crossing_is_the_first_float_past_the_root(fraction, omega):
+    # g = sin(omega tau + phi), phi < 0: one crossing at -phi / omega inside a
+    # bracket of 1/16 period, as in the integrator (order 19, the bracket's).
+    # The answer is within 2e-16 relative of the closed-form root and on
+    # the far side of it (g(tau) >= 0). This also covers a Newton step
+    # below one float, which once sent the search bisecting back.
+    h = 2 * math.pi / omega / 16
+    phi = -fraction * omega * h
+    order = 19
+    c = np.array([math.sin(phi + j * math.pi / 2) * omega ** j / math.factorial(j)
+                  for j in range(order + 1)])
+    root = -phi / omega
+    tau = first_crossing(c.copy(), order, h, 1, False, np.zeros(order + 1))
+    assert abs(tau - root) <= 2e-16 * root + 2 * np.spacing(root)
+    assert poly_value(c, order, tau) >= 0.0
