@@ -123,7 +123,7 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
                 "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
                 code, fail_time)
         capacity *= 4
-    n_ev, n_ex = int(out_int[0]), int(out_int[1])
+    n_ev, n_ex = out_int.item(0), out_int.item(1)
     # Row r of an event buffer starts at head + r capacity (flat slices: a
     # reshape first would cost as much again). Rows: SWITCH_TIME,
     # EXTREMUM_TIME, EXTREMUM_VALUE; SWITCH_ELEMENT, SWITCH_BRANCH,

@@ -380,6 +380,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     v3 = np.zeros(size)
     coef = np.zeros(_MAX_ORDER + 1)
     vcoef = np.zeros(_MAX_ORDER + 1)
+    # Each observer's rate coefficients, kept from its location for the
+    # kind of its extremum (the locator overwrites ``coef``).
+    obs_coef = np.zeros((n_guard_max, _MAX_ORDER + 1))
     work = np.zeros(_MAX_ORDER + 1)
     series_tmp = np.zeros(ROW_STRIDE * n)
     g_val = np.zeros(n_guard_max)
@@ -637,6 +640,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             series_coefficients(slot_gser, slot, gi, z, order, g_cols, coef, 0)
             if zero_mark[gi]:
                 coef[0] = 0.0
+            if not switching:
+                for j in range(order + 1):
+                    obs_coef[gi, j] = coef[j]
             tau = first_crossing(coef, order, h, 1 if switching else 0,
                                  zero_mark[gi], work)
             if switching:
@@ -668,11 +674,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 slot_ex = n_ex % events.shape[1]
                 series_coefficients(slot_vser, slot, o, z, order, size, vcoef, 0)
                 value = poly_value(vcoef, order, tau)
-                # The rate's series again (cheaper than keeping one per guard).
-                series_coefficients(slot_gser, slot, gi, z, order,
-                                    slot_cols[slot, COLS_GUARD0 + gi], coef, 0)
-                if zero_mark[gi]:
-                    coef[0] = 0.0
+                # The rate's series, as kept before the locator (a copy costs
+                # less than computing it again).
+                for j in range(order + 1):
+                    coef[j] = obs_coef[gi, j]
                 rate, slope = poly_value_slope(coef, order, tau)
                 if slope == 0.0:
                     slope = -poly_value(coef, order, 0.5 * tau)
