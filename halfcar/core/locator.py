@@ -5,7 +5,12 @@ of an output) is the first sign change of ``g(tau) = sum_j c_j tau^j`` on a
 sub-step ``(0, h]``, where ``c`` are the exact series coefficients of an affine
 function of the state (:mod:`halfcar.core.series`). The sub-step is short
 against the fastest period of the regime, so ``g`` has at most one extremum
-in it; a possible double crossing is caught by locating that extremum first.
+in it: with opposite signs at the ends it crosses exactly once, and with the
+same sign a possible double crossing is caught by locating that extremum.
+
+The functions here are inlined into one another at numba level and have one
+exit each (see ``bracketed_root``): numba then keeps no reference counts on
+the coefficient arrays, whose atomic updates cost as much as a Newton step.
 """
 
 import numpy as np
