@@ -93,9 +93,12 @@ def test_value_and_slope_against_exact_rational_sums(order, seed, tau):
 def test_first_crossing_is_the_first_float_past_the_root(fraction, omega):
     # g = sin(omega tau + phi), phi < 0: one crossing at -phi / omega inside a
     # bracket of 1/16 period, as in the integrator (order 19, the bracket's).
-    # The answer is within 2e-16 relative of the closed-form root and on
-    # the far side of it (g(tau) >= 0). This also covers a Newton step
-    # below one float, which once sent the search bisecting back.
+    # The answer is within 1e-15 relative of the closed-form root (the
+    # float polynomial's values near its root carry noise of ~eps sum
+    # |c_j tau^j|, i.e. ~4e-16 of the root here; 6.2e-16 is the worst of
+    # 20 000 samples) and on the far side of it (g(tau) >= 0). This also
+    # covers a Newton step below one float, which once sent the search
+    # bisecting back across the bracket.
     h = 2 * math.pi / omega / 16
     phi = -fraction * omega * h
     order = 19
@@ -103,5 +106,5 @@ def test_first_crossing_is_the_first_float_past_the_root(fraction, omega):
                   for j in range(order + 1)])
     root = -phi / omega
     tau = first_crossing(c.copy(), order, h, 1, False, np.zeros(order + 1))
-    assert abs(tau - root) <= 2e-16 * root + 2 * np.spacing(root)
+    assert abs(tau - root) <= 1e-15 * root
     assert poly_value(c, order, tau) >= 0.0
