@@ -21,6 +21,20 @@ _MAX_ITERATIONS = 200
 
 
 @jit(inline="always")
+def _chain_tops(c, order):
+    """The top power ``top`` of the four chains in ``y = tau^4`` and their
+    leading coefficients ``c[4 top + r]``; a chain without a coefficient at
+    the top power starts from zero (exact: ``0 y + c = c``)."""
+    top = order // 4
+    rest = order - 4 * top
+    p0 = c[4 * top]
+    p1 = c[4 * top + 1] if rest >= 1 else 0.0
+    p2 = c[4 * top + 2] if rest >= 2 else 0.0
+    p3 = c[4 * top + 3] if rest >= 3 else 0.0
+    return top, p0, p1, p2, p3
+
+
+@jit(inline="always")
 def poly_value(c, order, tau):
     """``sum_j c[j] tau^j`` by four interleaved Horner chains in
     ``y = tau^4`` (``P_r(y) = sum_i c[4 i + r] y^i``, then
@@ -34,13 +48,7 @@ def poly_value(c, order, tau):
         return acc
     x2 = tau * tau
     y = x2 * x2
-    top = order // 4
-    rest = order - 4 * top
-    # Chains without a coefficient at the top power start from zero (exact).
-    p0 = c[4 * top]
-    p1 = c[4 * top + 1] if rest >= 1 else 0.0
-    p2 = c[4 * top + 2] if rest >= 2 else 0.0
-    p3 = c[4 * top + 3] if rest >= 3 else 0.0
+    top, p0, p1, p2, p3 = _chain_tops(c, order)
     for i in range(top - 1, -1, -1):
         b = 4 * i
         p0 = p0 * y + c[b]
@@ -65,12 +73,7 @@ def poly_value_slope(c, order, tau):
         return value, slope
     x2 = tau * tau
     y = x2 * x2
-    top = order // 4
-    rest = order - 4 * top
-    p0 = c[4 * top]
-    p1 = c[4 * top + 1] if rest >= 1 else 0.0
-    p2 = c[4 * top + 2] if rest >= 2 else 0.0
-    p3 = c[4 * top + 3] if rest >= 3 else 0.0
+    top, p0, p1, p2, p3 = _chain_tops(c, order)
     d0 = 0.0
     d1 = 0.0
     d2 = 0.0

@@ -28,6 +28,7 @@ Buffer layouts (C-ordered arrays one after the other)::
 
 import numpy as np
 
+from .buffers import cut, cut2, cut3, cut4
 from .integrator import integrate
 from .jit import jit
 from .metrics import ACC_SIZE
@@ -63,11 +64,6 @@ def pack_inputs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
 
 @jit(inline="always")
-def _cut(buf, at, count):
-    return buf[at:at + count], at + count
-
-
-@jit(inline="always")
 def unpack_inputs(real, ints):
     """The arrays of :func:`pack_inputs`, as views of its buffers (the
     guard flags as a fresh bool array)."""
@@ -75,42 +71,31 @@ def unpack_inputs(real, ints):
     nb, no, ns = ints[_NB], ints[_NO], ints[_NS]
     size = 2 * nq + 2 * nr + 1
     at = INPUT_HEADER
-    n_branch, at = _cut(ints, at, ne)
-    flags, at = _cut(ints, at, ne * nb * 2)
-    has_guard = flags.reshape((ne, nb, 2)) != 0
-    nominal_branch, at = _cut(ints, at, ne)
-    sch_axle, at = _cut(ints, at, ns)
+    n_branch, at = cut(ints, at, ne, 1)
+    flags, at = cut3(ints, at, ne, nb, 2, 1)
+    has_guard = flags != 0
+    nominal_branch, at = cut(ints, at, ne, 1)
+    sch_axle, at = cut(ints, at, ns, 1)
     at = 0
-    flat, at = _cut(real, at, nq * nq)
-    minv = flat.reshape((nq, nq))
-    flat, at = _cut(real, at, ne * nq)
-    elem_a = flat.reshape((ne, nq))
-    flat, at = _cut(real, at, ne * nr)
-    elem_b = flat.reshape((ne, nr))
-    flat, at = _cut(real, at, ne * nb)
-    br_k = flat.reshape((ne, nb))
-    flat, at = _cut(real, at, ne * nb)
-    br_c = flat.reshape((ne, nb))
-    flat, at = _cut(real, at, ne * nb)
-    br_f0 = flat.reshape((ne, nb))
-    flat, at = _cut(real, at, ne * nb * 2)
-    br_imp = flat.reshape((ne, nb, 2))
-    flat, at = _cut(real, at, ne * nb * 2 * size)
-    br_guard_row = flat.reshape((ne, nb, 2, size))
-    flat, at = _cut(real, at, no * size)
-    obs_row = flat.reshape((no, size))
-    flat, at = _cut(real, at, no * size)
-    obs_value_row = flat.reshape((no, size))
-    flat, at = _cut(real, at, nq * nr)
-    offset = flat.reshape((nq, nr))
-    q0, at = _cut(real, at, nq)
-    qd0, at = _cut(real, at, nq)
-    road_y0, at = _cut(real, at, nr)
-    road_slope0, at = _cut(real, at, nr)
-    sch_t, at = _cut(real, at, ns)
-    sch_height, at = _cut(real, at, ns)
-    sch_jump, at = _cut(real, at, ns)
-    sch_slope, at = _cut(real, at, ns)
+    minv, at = cut2(real, at, nq, nq, 1)
+    elem_a, at = cut2(real, at, ne, nq, 1)
+    elem_b, at = cut2(real, at, ne, nr, 1)
+    br_k, at = cut2(real, at, ne, nb, 1)
+    br_c, at = cut2(real, at, ne, nb, 1)
+    br_f0, at = cut2(real, at, ne, nb, 1)
+    br_imp, at = cut3(real, at, ne, nb, 2, 1)
+    br_guard_row, at = cut4(real, at, ne, nb, 2, size, 1)
+    obs_row, at = cut2(real, at, no, size, 1)
+    obs_value_row, at = cut2(real, at, no, size, 1)
+    offset, at = cut2(real, at, nq, nr, 1)
+    q0, at = cut(real, at, nq, 1)
+    qd0, at = cut(real, at, nq, 1)
+    road_y0, at = cut(real, at, nr, 1)
+    road_slope0, at = cut(real, at, nr, 1)
+    sch_t, at = cut(real, at, ns, 1)
+    sch_height, at = cut(real, at, ns, 1)
+    sch_jump, at = cut(real, at, ns, 1)
+    sch_slope, at = cut(real, at, ns, 1)
     return (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, has_guard,
             br_guard_row, obs_row, obs_value_row, offset, nominal_branch, q0, qd0,
             road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope)

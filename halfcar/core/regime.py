@@ -18,6 +18,7 @@ leaves round-off at the size of the motion, not of the step.
 
 import numpy as np
 
+from .buffers import cut, cut2, cut3, cut4, section_length
 from .expm import expm
 from .jit import jit
 from . import status as st
@@ -243,11 +244,14 @@ CACHE_HEADER = 6
 _N_REGIMES, _N_SLOTS, _N_MECH, _SIZE, _N_GUARDS, _N_OBSERVERS = range(CACHE_HEADER)
 
 
+#: Every section of a cache buffer starts on a multiple of this many entries
+#: (64 bytes) from the buffer's start.
+_ALIGN = 8
+
+
 @jit(inline="always")
 def _pad(count):
-    """A section's length rounded up to 8 entries: every section of a cache
-    buffer starts on a 64-byte boundary relative to the buffer."""
-    return (count + 7) // 8 * 8
+    return section_length(count, _ALIGN)
 
 
 @jit
@@ -265,12 +269,6 @@ def _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers):
              + _pad(2 * n_slots) + _pad(n_slots) + 2 * _pad(n_slots * n_guards)
              + _pad(n_slots * (COLS_GUARD0 + n_guards)))
     return n_real, n_int
-
-
-@jit(inline="always")
-def _cut(buf, at, count):
-    """``buf[at:at + count]`` and where the next section starts."""
-    return buf[at:at + count], at + _pad(count)
 
 
 @jit
@@ -341,41 +339,27 @@ def cache_views(real, ints):
     n_v = n_obs + n
     width = n * MAX_BRACKET_STEPS
     at = 0
-    flat, at = _cut(real, at, n_slots * size * size)
-    slot_z = flat.reshape((n_slots, size, size))
-    flat, at = _cut(real, at, n_slots * n * size)
-    slot_phi_dt = flat.reshape((n_slots, n, size))
-    flat, at = _cut(real, at, n_slots * n * size)
-    slot_phi_br = flat.reshape((n_slots, n, size))
-    slot_hmax, at = _cut(real, at, n_slots)
-    flat, at = _cut(real, at, n_slots * n_guards * size)
-    slot_grow = flat.reshape((n_slots, n_guards, size))
-    flat, at = _cut(real, at, n_slots * n_guards * size)
-    slot_gdrow = flat.reshape((n_slots, n_guards, size))
-    flat, at = _cut(real, at, n_slots * n_guards * size * terms)
-    slot_gser = flat.reshape((n_slots, n_guards, size, terms))
-    flat, at = _cut(real, at, n_slots * n_v * size * terms)
-    slot_vser = flat.reshape((n_slots, n_v, size, terms))
-    flat, at = _cut(real, at, n_slots * size * width)
-    slot_steps = flat.reshape((n_slots, size, width))
-    flat, at = _cut(real, at, n_slots * size * MAX_BRACKET_STEPS)
-    slot_metric = flat.reshape((n_slots, size, MAX_BRACKET_STEPS))
+    slot_z, at = cut3(real, at, n_slots, size, size, _ALIGN)
+    slot_phi_dt, at = cut3(real, at, n_slots, n, size, _ALIGN)
+    slot_phi_br, at = cut3(real, at, n_slots, n, size, _ALIGN)
+    slot_hmax, at = cut(real, at, n_slots, _ALIGN)
+    slot_grow, at = cut3(real, at, n_slots, n_guards, size, _ALIGN)
+    slot_gdrow, at = cut3(real, at, n_slots, n_guards, size, _ALIGN)
+    slot_gser, at = cut4(real, at, n_slots, n_guards, size, terms, _ALIGN)
+    slot_vser, at = cut4(real, at, n_slots, n_v, size, terms, _ALIGN)
+    slot_steps, at = cut3(real, at, n_slots, size, width, _ALIGN)
+    slot_metric, at = cut3(real, at, n_slots, size, MAX_BRACKET_STEPS, _ALIGN)
     assert at == real.shape[0]
     at = _pad(CACHE_HEADER)
-    slot_of, at = _cut(ints, at, n_regimes)
-    slot_regime, at = _cut(ints, at, n_slots)
-    next_slot, at = _cut(ints, at, 1)
-    slot_mb, at = _cut(ints, at, n_slots)
-    iflat, at = _cut(ints, at, 2 * n_slots)
-    slot_order = iflat.reshape((n_slots, 2))
-    slot_ng, at = _cut(ints, at, n_slots)
-    iflat, at = _cut(ints, at, n_slots * n_guards)
-    slot_gelem = iflat.reshape((n_slots, n_guards))
-    iflat, at = _cut(ints, at, n_slots * n_guards)
-    slot_gtarget = iflat.reshape((n_slots, n_guards))
-    n_c = COLS_GUARD0 + n_guards
-    iflat, at = _cut(ints, at, n_slots * n_c)
-    slot_cols = iflat.reshape((n_slots, n_c))
+    slot_of, at = cut(ints, at, n_regimes, _ALIGN)
+    slot_regime, at = cut(ints, at, n_slots, _ALIGN)
+    next_slot, at = cut(ints, at, 1, _ALIGN)
+    slot_mb, at = cut(ints, at, n_slots, _ALIGN)
+    slot_order, at = cut2(ints, at, n_slots, 2, _ALIGN)
+    slot_ng, at = cut(ints, at, n_slots, _ALIGN)
+    slot_gelem, at = cut2(ints, at, n_slots, n_guards, _ALIGN)
+    slot_gtarget, at = cut2(ints, at, n_slots, n_guards, _ALIGN)
+    slot_cols, at = cut2(ints, at, n_slots, COLS_GUARD0 + n_guards, _ALIGN)
     assert at == ints.shape[0]
     return (slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
             slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
