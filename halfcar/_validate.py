@@ -88,3 +88,25 @@ def real_array(name, value, unit):
         raise ValueError(f"{name}[{i}] = {arr[i]!r} {unit}: must be finite")
     arr.setflags(write=False)
     return arr
+
+
+def grid_steps(duration, dt, where=""):
+    """The number of output steps ``duration / dt`` (s / s), refusing a
+    ``dt`` that does not divide ``duration``: the output grid must end at
+    the run's end. ``where`` prefixes the parameter names in the message.
+
+    Raises
+    ------
+    ValueError
+        Naming both, with the nearest steps that do divide the duration.
+    """
+    ratio = duration / dt
+    steps = round(ratio)
+    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+        below, above = max(math.floor(ratio), 1), math.ceil(ratio)
+        raise ValueError(
+            f"{where}dt = {dt!r} s does not divide {where}duration = {duration!r} s "
+            f"({ratio:.6g} steps): the output grid must end at the run's end; use "
+            f"dt = duration / N, e.g. {duration / above:.12g} s ({above} steps) or "
+            f"{duration / below:.12g} s ({below} steps)")
+    return steps

@@ -107,10 +107,19 @@ def road_offset(elem_a, elem_b, stiffness):
     """``E`` (nq, nr): static coordinates per unit road height.
 
     Solves ``sum_e k_e a_e (a_e . E + b_e) = 0`` for the element stiffnesses
-    ``k`` (N/m, shape (ne,)); the kernel works relative to ``E y``.
+    ``k`` (N/m, shape (ne,)); the kernel works relative to ``E y``. Where
+    the car can follow the road rigidly (every element at zero deflection:
+    ``a_e . E + b_e = 0`` for all, as for every car halfcar assembles) that
+    ``E`` is whole numbers and is returned exactly: a rounded one would
+    leave round-off in the relative coordinates of a corner at rest, which
+    the branch settling would have to tell from motion.
     """
     k_mat = (elem_a.T * stiffness) @ elem_a
-    return np.linalg.solve(k_mat, -(elem_a.T * stiffness) @ elem_b)
+    offset = np.linalg.solve(k_mat, -(elem_a.T * stiffness) @ elem_b)
+    rigid = np.round(offset)
+    if np.array_equal(elem_a @ rigid + elem_b, np.zeros_like(elem_b)):
+        return rigid + 0.0  # no negative zeros
+    return offset
 
 
 def _rate_row(size, nq, a, b):
@@ -212,10 +221,11 @@ def _tyre_element(axle, wheel, static_load, a, b, size, nq):
     one[-1] = 1.0
     delta = p / kt * one - _value_row(size, nq, a, b)
     force = kt * delta - ct * _rate_row(size, nq, a, b)   # total force in contact
+    # Over a road jump (halfcar.core.jumps) only the compressed part of an
+    # upward jump passes damping: a push-only tyre cannot pull, and an
+    # airborne one touches only once the road reaches it.
     branches = [(0.0, 0.0, p, 0.0, 0.0, "airborne"),
-                (0.0, 0.0, p, 0.0, 0.0, "separating"),
-                # Only an upward jump (compression) passes an impulse: a
-                # push-only tyre cannot pull.
+                (0.0, 0.0, p, ct, 0.0, "separating"),
                 (kt, ct, 0.0, ct, 0.0, "contact")]
     guards = [(None, delta), (-delta, force), (-force, None)]
     return _Element(axle, "tyre", a, b, branches, guards, 2)
@@ -298,6 +308,19 @@ def assemble(vehicle):
         branch_names=tuple(tuple(br[-1] for br in el.branches) for el in elements),
         observer_names=("front", "rear"), element_kinds=tuple(el.kind for el in elements),
         nominal_branch=nominal)
+
+
+def metric_observers(asm):
+    """The observers of a metrics run (:mod:`halfcar.core.metrics`): the
+    front and rear body heave (the assembly's own) and their difference
+    ``x2 - x1`` (m), as ``(rate rows, value rows)``, shapes (3, N)."""
+    rate = np.zeros((3, asm.obs_row.shape[1]))
+    value = np.zeros_like(rate)
+    rate[:2] = asm.obs_row
+    value[:2] = asm.obs_value_row
+    rate[2] = asm.obs_row[1] - asm.obs_row[0]
+    value[2] = asm.obs_value_row[1] - asm.obs_value_row[0]
+    return rate, value
 
 
 #: The 2-DOF car is one assembly of :func:`assemble` (the name used so far).

@@ -114,8 +114,9 @@ def check_chart(result):
             "event_pitch_rms", "event_pitch_peak")
     designs = {d: {m: np.full((n3, ns), np.nan) for m in keys + ("ratio",)} for d in DESIGNS}
     if cars:
-        out, _ = run_designs(cars, result.road, np.array(car_speeds), result.duration,
-                             result.dt, result.event_window, result.residual_window)
+        out, _, _ = run_designs(cars, result.road, np.array(car_speeds), result.duration,
+                                result.event_window, result.residual_window,
+                                result.peak_band)
         for (d, a, j, k), row in zip(where, out[:, 0, :]):
             for i, m in enumerate(keys):
                 designs[d][m][a, j] = row[i]

@@ -65,7 +65,7 @@ def cmd_run(args):
     runs, cases, metrics = [], {}, {}
     for case in scenario.cases:
         res = simulate(case.vehicle, case.road, case.speed, case.duration, case.dt)
-        m = flat_ride_metrics(res, case.residual_window, case.event_window)
+        m = flat_ride_metrics(res, case.residual_window, case.event_window, case.peak_band)
         runs.append((case.name, res, case.parameters, m))
         cases[case.name] = res
         metrics[case.name] = m
@@ -111,9 +111,9 @@ def cmd_sweep(args):
     scenario, spec, h5, figures = _prepare(args, sweep_spec)
     case = scenario.cases[0]
     result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
-                   third=spec.third, duration=case.duration, dt=case.dt,
+                   third=spec.third, duration=case.duration,
                    event_window=case.event_window, residual_window=case.residual_window,
-                   keep_damping_ratio=spec.keep_damping_ratio)
+                   peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio)
     check = check_chart(result)
     write_sweep(h5, scenario.text, scenario.name, result, check, force=args.force)
     paths = sweep_figures(figures, result, check, title=scenario.name)

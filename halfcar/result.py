@@ -199,11 +199,12 @@ class SimulationResult:
         i = number - 1
         return float(ex.time[i]), float(ex.value[i]), int(ex.kind[i])
 
-    def metrics(self, residual_window=2.0, event_window=2.0):
-        """The flat-ride metrics of this run (:func:`halfcar.metrics.flat_ride_metrics`)."""
+    def metrics(self, residual_window=2.0, event_window=2.0, peak_band=0.0):
+        """The flat-ride metrics of this run, exact and independent of ``dt``
+        (:func:`halfcar.metrics.flat_ride_metrics`)."""
         from .metrics import flat_ride_metrics
 
-        return flat_ride_metrics(self, residual_window, event_window)
+        return flat_ride_metrics(self, residual_window, event_window, peak_band)
 
     def plot(self, path=None, title=""):
         """Heave, road and pitch (:func:`halfcar.plots.response_figure`).

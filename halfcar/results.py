@@ -165,6 +165,7 @@ def _write_case(group, res, params, metrics):
         group.attrs[key] = _attr(value)
     for key, value in metrics.as_dict().items():
         group.attrs["metric_" + key] = value
+    group.attrs["metric_reasons"] = json.dumps(metrics.reasons, sort_keys=True)
     for key, unit in _SERIES.items():
         ds = group.create_dataset(key, data=np.asarray(getattr(res, key)))
         ds.attrs["units"] = unit
@@ -244,8 +245,9 @@ def read_results(path):
                 if key == "road" or key.endswith(("_wheel", "_bump_stop", "_damper")):
                     params[key] = json.loads(params[key])
             parameters[name] = params
-            metrics[name] = FlatRideMetrics(**{k[7:]: v for k, v in a.items()
-                                               if k.startswith("metric_")})
+            values = {k[7:]: v for k, v in a.items() if k.startswith("metric_")}
+            values["reasons"] = json.loads(values.get("reasons", "{}"))
+            metrics[name] = FlatRideMetrics(**values)
             car = Vehicle(params["mass"], params["a1"], params["a2"],
                           _suspension(params, "front"), _suspension(params, "rear"),
                           dynamic_index=params["dynamic_index"])
@@ -316,9 +318,11 @@ def write_sweep(path, scenario_text, scenario_name, result, check, force=False):
     with _atomic_file(path, force, scenario_text, scenario_name, kind="sweep") as f:
         f.attrs["seconds"] = result.seconds
         for key, value in run_parameters(result.vehicle, result.road, math.nan,
-                                         result.duration, result.dt).items():
-            if key != "speed":
+                                         result.duration, math.nan).items():
+            if key not in ("speed", "dt"):
                 f.attrs["base_" + key] = _attr(value)
+        for key in ("event_window", "residual_window", "peak_band", "keep_damping_ratio"):
+            f.attrs[key] = getattr(result, key)
         axes = f.create_group("axes")
         axes.create_dataset("speed", data=result.speeds).attrs["units"] = "m/s"
         axes.create_dataset("stiffness_ratio", data=result.stiffness_ratios).attrs["units"] = "-"
@@ -328,6 +332,7 @@ def write_sweep(path, scenario_text, scenario_name, result, check, force=False):
         for key, grid in result.metrics.items():
             g.create_dataset(key, data=grid, compression="gzip")
         f.create_dataset("status", data=result.status, compression="gzip")
+        f.create_dataset("flags", data=result.flags, compression="gzip")
         c = f.create_group("check")
         for key in ("chart_ratio", "best_residual_ratio", "best_event_ratio"):
             c.create_dataset(key, data=getattr(check, key))
@@ -367,8 +372,10 @@ def read_sweep(path):
         metrics = {k: g[()] for k, g in f["metrics"].items()}
         result = SweepResult(
             f["axes/speed"][()], f["axes/stiffness_ratio"][()], name, third[()], metrics,
-            f["status"][()], car, Profile([0.0], [0.0]), base["duration"], base["dt"],
-            math.nan, math.nan, True, float(f.attrs.get("seconds", math.nan)))
+            f["status"][()], f["flags"][()], car, Profile([0.0], [0.0]), base["duration"],
+            float(f.attrs["event_window"]), float(f.attrs["residual_window"]),
+            float(f.attrs["peak_band"]), bool(f.attrs["keep_damping_ratio"]),
+            float(f.attrs.get("seconds", math.nan)))
         c = f["check"]
         designs = {d: {k: c[d][k][()] for k in c[d]} for d in c if isinstance(c[d], h5py.Group)}
         check = ChartCheck(result.speeds, name, result.third_values, c["chart_ratio"][()],

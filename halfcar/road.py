@@ -28,6 +28,12 @@ class Road(abc.ABC):
         return float(np.max(np.abs(self.points()[1])))
 
     @property
+    def final_height(self):
+        """The height (m) the road ends at (and stays at after its last point):
+        the level a step response settles to, about which peaks are counted."""
+        return float(self.points()[1][-1])
+
+    @property
     def start(self):
         """Distance (m) of the first change of the road (where it departs from its start height)."""
         s, h = self.points()

@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _validate as check
 from .chart import stiffness_ratio as chart_stiffness_ratio
 from .damper import Damper, MultiSlopeDamper
-from .metrics import EVENT_WINDOW, RESIDUAL_WINDOW
+from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
 from .results import run_parameters
 from .road import Bump, Profile, Ramp, Step
 from .suspension import Suspension
@@ -76,7 +77,8 @@ _RUN = {
     "speed": _num("m/s", gt=0.0), "speed_kmh": _num("km/h", gt=0.0),
     "duration": _num("s", gt=0.0), "dt": _num("s", gt=0.0),
 }
-_METRICS = {"residual_window": _num("s", gt=0.0), "event_window": _num("s", gt=0.0)}
+_METRICS = {"residual_window": _num("s", gt=0.0), "event_window": _num("s", gt=0.0),
+            "peak_band": _num("(fraction of h)", ge=0.0)}
 _BODY = {
     "vehicle": ("table", _VEHICLE), "road": ("table", _ROAD),
     "run": ("table", _RUN), "metrics": ("table", _METRICS),
@@ -124,6 +126,7 @@ class Case:
     event_window: float
     parameters: dict = field(repr=False)
     seat_position: object = None
+    peak_band: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -328,6 +331,10 @@ def _resolve(reader, case_name, data, prefix, folder):
     if dt > duration:
         reader.fail(prefix + "run.dt", f"out of range (got {dt!r} s, allowed <= "
                     f"run.duration = {duration!r} s)")
+    try:
+        check.grid_steps(duration, dt, "run.")
+    except ValueError as err:
+        reader.fail(prefix + "run.dt", str(err))
     front_table = reader.require(vehicle, "front", prefix + "vehicle.")
     rear_table = reader.require(vehicle, "rear", prefix + "vehicle.")
     front, k1 = _suspension(reader, front_table, m_front, None,
@@ -350,7 +357,8 @@ def _resolve(reader, case_name, data, prefix, folder):
                 duration=duration, dt=dt,
                 residual_window=float(metrics.get("residual_window", RESIDUAL_WINDOW)),
                 event_window=float(metrics.get("event_window", EVENT_WINDOW)),
-                parameters=parameters, seat_position=seat)
+                parameters=parameters, seat_position=seat,
+                peak_band=float(metrics.get("peak_band", PEAK_BAND)))
 
 
 def _suspension(reader, table, corner_mass, front_stiffness, prefix, chart_args):

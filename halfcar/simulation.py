@@ -6,9 +6,9 @@ from functools import lru_cache
 import numpy as np
 
 from . import _validate as check
-from .assembly import assemble_half_car
+from .assembly import assemble_half_car, metric_observers
 from .core import status as st
-from .core.metrics import ACC_SIZE
+from .core import metrics as mt
 from .core.outputs import reconstruct
 from .core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
 from .core.regime import new_cache_buffers
@@ -25,26 +25,21 @@ MAX_CLUSTER = 64
 #: Most regimes a cache holds at once.
 MAX_SLOTS = 32
 
-# simulate() keeps the whole trajectory: the in-kernel metrics stay off
-# (parameters and accumulator zero, no metric row).
-_NO_METRICS = np.zeros(6 + ACC_SIZE)
+# simulate() keeps the whole trajectory: the in-kernel metrics stay off.
+_NO_METRICS = np.zeros(mt.N_PARAMS + mt.ACC_SIZE)
 
 _MESSAGES = {
     st.EVENT_CLUSTER: (
-        "more than {limit} damper switches at t = {time:.12g} s without the "
-        "integrator advancing (a grazing or Zeno-like cluster of events)"),
+        "more than {limit} switches at t = {time:.12g} s without the integrator "
+        "advancing (internal: every element halfcar has is continuous, so this "
+        "should not happen; please report it)"),
     st.BRANCH_UNSETTLED: (
-        "the damper branches could not be settled at t = {time:.12g} s: the "
-        "motion leaves every branch (a sliding mode the model does not resolve)"),
+        "the branches could not be settled at t = {time:.12g} s (internal: "
+        "unreachable for continuous elements; please report it)"),
     st.SERIES_TOO_LONG: (
         "a regime at t = {time:.12g} s needs a longer local series than the "
         "kernel holds (internal limit)"),
 }
-
-
-def _output_count(duration, dt):
-    # Output at k dt for every k with k dt <= duration (to round-off).
-    return int(math.floor(duration / dt * (1.0 + 1e-12))) + 1
 
 
 # Models and roads are frozen and hashable: assemble and schedule once.
@@ -52,9 +47,9 @@ _assemble = lru_cache(maxsize=256)(assemble_half_car)
 _schedule = lru_cache(maxsize=256)(schedule)
 
 
-def _new_cache(asm):
+def _new_cache(asm, n_obs=None):
     ne = len(asm.element_names)
-    n_obs = len(asm.observer_names)
+    n_obs = len(asm.observer_names) if n_obs is None else n_obs
     return new_cache_buffers(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
                              2 * ne + n_obs, n_obs, MAX_SLOTS)
 
@@ -66,31 +61,48 @@ def _regime_cache(vehicle, dt):
     return _new_cache(_assemble(vehicle))
 
 
-# Kernel inputs by (assembly, schedule), both lru-cached and immutable: the
-# element tables, the road schedule and the start state (the car at rest in
-# static equilibrium, q = E y(0-)), packed once. Held with the objects, so
-# an id is never mistaken for another's.
+@lru_cache(maxsize=64)
+def _metric_cache(vehicle):
+    """The regime cache of one car's metrics runs (no output grid)."""
+    return _new_cache(_assemble(vehicle), mt.N_METRIC_OBSERVERS)
+
+
+# Kernel inputs by (assembly, schedule, observers), the first two lru-cached
+# and immutable: the element tables, the road schedule and the start state
+# (the car at rest in static equilibrium, q = E y(0-)), packed once. Held
+# with the objects, so an id is never mistaken for another's.
 _INPUTS = {}
 
 
-def _packed_inputs(asm, sched):
-    """``(real, ints, n_elements, n_breakpoints, 2 nq)`` of (asm, sched)."""
-    key = (id(asm), id(sched))
+def _packed_inputs(asm, sched, metrics=False):
+    """``(real, ints, n_elements, n_breakpoints, 2 nq)`` of (asm, sched), with
+    the observers of a metrics run if ``metrics``."""
+    key = (id(asm), id(sched), metrics)
     hit = _INPUTS.get(key)
     if hit is not None and hit[0] is asm and hit[1] is sched:
         return hit[2]
     if len(_INPUTS) >= 512:
         _INPUTS.clear()
     q0 = asm.equilibrium(sched.initial_height)
+    obs_row, obs_value_row = metric_observers(asm) if metrics else (asm.obs_row,
+                                                                   asm.obs_value_row)
     packed = pack_inputs(
         asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
         asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
-        asm.obs_row, asm.obs_value_row, asm.offset, asm.nominal_branch,
+        obs_row, obs_value_row, asm.offset, asm.nominal_branch,
         q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
         sched.time, sched.axle, sched.height, sched.jump, sched.rate)
     packed = (*packed, asm.n_branch.shape[0], sched.time.shape[0], 2 * asm.n_coordinates)
     _INPUTS[key] = (asm, sched, packed)
     return packed
+
+
+def _raise(code, out_real, where="simulate"):
+    message = _MESSAGES.get(code, "integrator status {code}")
+    fail_time = float(out_real[0])
+    raise SimulationError(
+        f"{where}: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
+        code, fail_time)
 
 
 def run_kernel(asm, sched, dt, n_out, cache=None):
@@ -117,11 +129,7 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
         if code == st.OK:
             break
         if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
-            message = _MESSAGES.get(code, "integrator status {code}")
-            fail_time = float(out_real[0])
-            raise SimulationError(
-                "simulate: " + message.format(limit=MAX_CLUSTER, time=fail_time, code=code),
-                code, fail_time)
+            _raise(code, out_real)
         capacity *= 4
     n_ev, n_ex = out_int.item(0), out_int.item(1)
     # Row r of an event buffer starts at head + r capacity (flat slices: a
@@ -134,6 +142,47 @@ def run_kernel(asm, sched, dt, n_out, cache=None):
             (out_real[r:r + n_ev], out_int[i:i + n_ev], out_int[i + c:i + c + n_ev]),
             (out_real[r + c:r + c + n_ex], out_int[i + 2 * c:i + 2 * c + n_ex],
              out_real[r + 2 * c:r + 2 * c + n_ex], out_int[i + 3 * c:i + 3 * c + n_ex]))
+
+
+def run_metrics(vehicle, road, speed, duration, residual_window, event_window, band):
+    """The in-kernel flat-ride metrics of one run (no output grid).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    road : Road
+    speed, duration : float
+        m/s, s (validated by the caller).
+    residual_window, event_window : float
+        Window lengths (s).
+    band : float
+        Hysteresis of the peak count (m) (:func:`halfcar.core.metrics.count_peak`).
+
+    Returns
+    -------
+    params, acc : ndarray
+        The metric parameters and accumulator (:mod:`halfcar.core.metrics`).
+    switches : int
+        Switching events over the run.
+    """
+    asm = _assemble(vehicle)
+    sched = _schedule(road, speed, vehicle.wheelbase, duration)
+    real_in, int_in, ne, _, n_state = _packed_inputs(asm, sched, metrics=True)
+    cache = _metric_cache(vehicle)
+    metric = np.empty(mt.N_PARAMS + mt.ACC_SIZE)
+    params, acc = metric[:mt.N_PARAMS], metric[mt.N_PARAMS:]
+    mt.set_params(params, road.start / speed, (road.start + vehicle.wheelbase) / speed,
+                  event_window, residual_window, road.final_height, band)
+    mt.reset_metric_acc(acc)
+    capacity = 64  # rings: a metrics run keeps only the newest events
+    out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
+    out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
+    code = integrate_packed(real_in, int_in, duration, 2, BRACKET_FRACTION, MAX_CLUSTER,
+                            cache[0], cache[1], np.empty((0, n_state)), False, metric,
+                            out_real, out_int)
+    if code != st.OK:
+        _raise(code, out_real, "metrics")
+    return params.copy(), acc.copy(), int(out_int[0])
 
 
 def simulate(vehicle, road, speed, duration, dt):
@@ -155,8 +204,9 @@ def simulate(vehicle, road, speed, duration, dt):
     duration : float
         Simulated time (s), > 0.
     dt : float
-        Output step (s), ``0 < dt <= duration``. Results do not depend on it
-        (beyond round-off): events are located on the exact solution.
+        Output step (s), ``0 < dt <= duration``, dividing ``duration`` (the
+        grid ends at the run's end). Results do not depend on it (beyond
+        round-off): events are located on the exact solution.
 
     Returns
     -------
@@ -167,7 +217,7 @@ def simulate(vehicle, road, speed, duration, dt):
     ValueError
         Bad input, naming the parameter, value, unit and allowed range.
     SimulationError
-        The integrator stopped (an event cluster, an unsettled branch).
+        The integrator stopped (an internal limit; a valid car never does).
     """
     check.instance("vehicle", vehicle, Vehicle)
     check.instance("road", road, Road)
@@ -176,7 +226,7 @@ def simulate(vehicle, road, speed, duration, dt):
     dt = check.real("dt", dt, "s", gt=0.0)
     if dt > duration:
         raise ValueError(f"dt = {dt!r} s: must be <= duration ({duration!r} s)")
-    n_out = _output_count(duration, dt)
+    n_out = check.grid_steps(duration, dt) + 1
     asm = _assemble(vehicle)
     sched = _schedule(road, speed, vehicle.wheelbase, (n_out - 1) * dt)
     state, branch_start, (ev_t, ev_elem, ev_branch), ex = run_kernel(

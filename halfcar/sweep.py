@@ -15,10 +15,11 @@ import numba
 import numpy as np
 
 from . import _validate as check
-from .assembly import assemble_half_car
+from .assembly import assemble_half_car, metric_observers
+from .core import metrics as core_metrics
 from .core import sweep as kernel
 from .damper import Damper
-from .metrics import EVENT_WINDOW, RESIDUAL_WINDOW
+from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
 from .road import Road, _segments
 from .simulation import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
 from .vehicle import Vehicle
@@ -76,8 +77,8 @@ def design(vehicle, ratio, third=None, value=None, keep_damping_ratio=True):
     return v.replace(rear=rear)
 
 
-def run_designs(vehicles, road, speeds, duration, dt, event_window=EVENT_WINDOW,
-                residual_window=RESIDUAL_WINDOW, progress=False):
+def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
+                residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND, progress=False):
     """Metrics of each car at each of its speeds (the parallel kernel).
 
     Parameters
@@ -86,14 +87,20 @@ def run_designs(vehicles, road, speeds, duration, dt, event_window=EVENT_WINDOW,
     road : Road
     speeds : ndarray, shape (D, S)
         m/s.
-    duration, dt : float
+    duration : float
+        s. No output step: the metrics come from the exact solution.
+    event_window, residual_window : float
         s.
+    peak_band : float, optional
+        Hysteresis of the peak count as a fraction of ``h`` (:mod:`halfcar.metrics`).
 
     Returns
     -------
     metrics : ndarray, shape (D, S, 7)
         Columns as :data:`METRICS`; the sync height error is ``|x1 - x2| / h``.
     status : ndarray of int, shape (D, S)
+    flags : ndarray of int, shape (D, S)
+        What could not be evaluated (:mod:`halfcar.core.metrics` flags).
     """
     speeds = np.ascontiguousarray(speeds, dtype=float)
     h = road.reference_height
@@ -102,6 +109,7 @@ def run_designs(vehicles, road, speeds, duration, dt, event_window=EVENT_WINDOW,
     asms = [assemble_half_car(v) for v in vehicles]
     out = np.empty(speeds.shape + (kernel.N_METRICS,))
     status = np.empty(speeds.shape, dtype=np.int64)
+    flags = np.empty(speeds.shape, dtype=np.int64)
     # Designs share one kernel call only if their elements switch alike
     # (same branches and guards); the per-design tables are stacked.
     groups = {}
@@ -115,9 +123,11 @@ def run_designs(vehicles, road, speeds, duration, dt, event_window=EVENT_WINDOW,
         idx = np.array(members)
         sub_out = np.empty((idx.size,) + out.shape[1:])
         sub_status = np.empty((idx.size, speeds.shape[1]), dtype=np.int64)
+        sub_flags = np.empty((idx.size, speeds.shape[1]), dtype=np.int64)
         for lo, hi in _run_group([asms[i] for i in members], [vehicles[i] for i in members],
-                                 road, speeds[idx], duration, dt, event_window,
-                                 residual_window, sub_out, sub_status):
+                                 road, speeds[idx], duration, event_window,
+                                 residual_window, peak_band * h, sub_out, sub_flags,
+                                 sub_status):
             done += hi - lo
             if progress:
                 frac = done / len(asms)
@@ -127,21 +137,19 @@ def run_designs(vehicles, road, speeds, duration, dt, event_window=EVENT_WINDOW,
                       file=sys.stderr, flush=True)
         out[idx] = sub_out
         status[idx] = sub_status
+        flags[idx] = sub_flags
     if progress:
         print(file=sys.stderr)
-    out[..., 0] /= h
-    return out, status
+    return out, status, flags
 
 
-def _run_group(asms, vehicles, road, speeds, duration, dt, event_window,
-               residual_window, out, status):
+def _run_group(asms, vehicles, road, speeds, duration, event_window, residual_window,
+               band, out, flags, status):
     """Run designs of one element structure in chunks; yields each chunk's range."""
     a0 = asms[0]
     h = road.reference_height
     stack = lambda name: np.ascontiguousarray(np.stack([getattr(a, name) for a in asms]))
-    metric_row = np.zeros((len(asms), 2 * a0.n_coordinates + 2))
-    metric_row[:, 0] = -1.0 / h
-    metric_row[:, 1] = 1.0 / h
+    obs_row, obs_value_row = metric_observers(a0)
     keys, left, right, slope, _ = _segments(*road.points())
     wheelbase = np.array([v.wheelbase for v in vehicles])
     tables = {name: stack(name) for name in ("minv", "br_k", "br_c", "br_imp", "offset")}
@@ -155,12 +163,12 @@ def _run_group(asms, vehicles, road, speeds, duration, dt, event_window,
             kernel.sweep_designs(
                 tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
                 tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
-                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, a0.obs_row,
-                a0.obs_value_row, tables["offset"][lo:hi], a0.nominal_branch,
-                metric_row[lo:hi], wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
-                keys, left, right, slope, road.start, duration, dt, BRACKET_FRACTION,
-                MAX_CLUSTER, event_window, residual_window, MAX_SLOTS, out[lo:hi],
-                status[lo:hi])
+                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, obs_row,
+                obs_value_row, tables["offset"][lo:hi], a0.nominal_branch,
+                wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
+                keys, left, right, slope, road.start, h, road.final_height, band, duration,
+                BRACKET_FRACTION, MAX_CLUSTER, event_window, residual_window, MAX_SLOTS,
+                out[lo:hi], flags[lo:hi], status[lo:hi])
         finally:
             numba.set_parallel_chunksize(previous)
         yield lo, hi
@@ -182,10 +190,17 @@ class SweepResult:
     metrics : dict of str to ndarray, shape (N3, K, S)
         See :data:`METRICS`.
     status : ndarray of int, shape (N3, K, S)
+        The integrator's status (0: ran).
+    flags : ndarray of int, shape (N3, K, S)
+        What could not be evaluated per design (:meth:`reasons`).
     vehicle : Vehicle
         The base car.
     road : Road
-    duration, dt, event_window, residual_window : float
+    duration, event_window, residual_window : float
+        s.
+    peak_band : float
+        Hysteresis of the peak count (fraction of ``h``).
+    keep_damping_ratio : bool
     seconds : float
         Wall time of the sweep (s).
     """
@@ -196,12 +211,13 @@ class SweepResult:
     third_values: np.ndarray
     metrics: dict
     status: np.ndarray
+    flags: np.ndarray
     vehicle: Vehicle
     road: Road
     duration: float
-    dt: float
     event_window: float
     residual_window: float
+    peak_band: float
     keep_damping_ratio: bool = True
     seconds: float = field(default=math.nan)
 
@@ -209,9 +225,38 @@ class SweepResult:
     def designs(self):
         return int(self.status.size)
 
+    def reasons(self, index):
+        """Why the NaN metrics of the design at ``index`` (a (third, k,
+        speed) tuple) are undefined: dict of metric name to text."""
+        flags = int(self.flags[index])
+        out = {}
+        for bit, names, text in _FLAG_TEXT:
+            if flags & bit:
+                for name in names:
+                    out.setdefault(name, text)
+        if self.status[index] != 0:
+            for name in METRICS:
+                out.setdefault(name, f"the integrator stopped (status {int(self.status[index])})")
+        return out
 
-def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0, dt=1e-3,
-          event_window=EVENT_WINDOW, residual_window=RESIDUAL_WINDOW,
+
+_FLAG_TEXT = (
+    (core_metrics.REAR_INPUT_PAST_END, ("sync_time_error", "event_pitch_rms", "event_pitch_peak"),
+     "the rear input comes after the end of the run"),
+    (core_metrics.NO_FRONT_THIRD_PEAK, ("third_peak_time", "sync_height_error", "sync_time_error",
+                                     "residual_pitch_rms"),
+     "no third peak of the front heave before the end of the run"),
+    (core_metrics.NO_REAR_THIRD_PEAK, ("sync_time_error",),
+     "no third peak of the rear heave before the end of the run"),
+    (core_metrics.RESIDUAL_PAST_END, ("residual_pitch_rms",),
+     "the residual window ends after the run"),
+    (core_metrics.EVENT_PAST_END, ("event_pitch_rms", "event_pitch_peak"),
+     "the event window ends after the run"),
+)
+
+
+def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0,
+          event_window=EVENT_WINDOW, residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND,
           keep_damping_ratio=True, progress=None):
     """Run every design of speed x stiffness ratio (x a third parameter).
 
@@ -226,10 +271,13 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0, dt=
         ``k = k2 / k1`` (-), > 0.
     third : (str, array_like) or None
         A third axis: ``("dynamic_index" | "zeta" | "epsilon", values)``.
-    duration, dt : float
-        Each run's length and output step (s).
+    duration : float
+        Each run's length (s). There is no output step: the metrics are
+        those of the exact motion (:mod:`halfcar.metrics`).
     event_window, residual_window : float
-        Metric windows (s), DESIGN.md §5.
+        Metric windows (s).
+    peak_band : float, optional
+        Hysteresis of the peak count as a fraction of ``h`` (:mod:`halfcar.metrics`).
     keep_damping_ratio : bool
         Rescale the rear damper with the stiffness to keep its damping ratio.
     progress : bool or None
@@ -247,9 +295,9 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0, dt=
         if arr.size == 0 or np.any(arr <= 0.0):
             raise ValueError(f"{name}: must be a non-empty array of numbers > 0 ({unit or '-'})")
     duration = check.real("duration", duration, "s", gt=0.0)
-    dt = check.real("dt", dt, "s", gt=0.0)
-    if dt > duration:
-        raise ValueError(f"dt = {dt!r} s: must be <= duration ({duration!r} s)")
+    event_window = check.real("event_window", event_window, "s", gt=0.0)
+    residual_window = check.real("residual_window", residual_window, "s", gt=0.0)
+    peak_band = check.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
     name, values = None, np.array([math.nan])
     if third is not None:
         name, values = third
@@ -264,11 +312,11 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0, dt=
     if progress is None:
         progress = len(cars) * speeds.size > 20000
     t0 = time.perf_counter()
-    out, status = run_designs(cars, road, grid, duration, dt, event_window,
-                              residual_window, progress)
+    out, status, flags = run_designs(cars, road, grid, duration, event_window,
+                                     residual_window, peak_band, progress)
     seconds = time.perf_counter() - t0
     shape = (values.size, ratios.size, speeds.size)
     metrics = {m: out[..., i].reshape(shape) for i, m in enumerate(METRICS)}
     return SweepResult(speeds, ratios, name, values, metrics, status.reshape(shape),
-                       vehicle, road, duration, dt, event_window, residual_window,
-                       keep_damping_ratio, seconds)
+                       flags.reshape(shape), vehicle, road, duration, event_window,
+                       residual_window, peak_band, keep_damping_ratio, seconds)

@@ -34,7 +34,8 @@ def test_sine_road_matches_transmissibility(wheels, f):
     Y = 0.01
     road = hc.Profile(s, Y * np.sin(2 * np.pi * s / wavelength))
     duration = length / speed
-    res = hc.simulate(car, road, speed, duration, 1e-3)
+    # dt must divide the duration: the nearest step to 1 ms that does.
+    res = hc.simulate(car, road, speed, duration, duration / round(duration / 1e-3))
     H = frequency_response(car, [f], speed)
     start = 0.5 * duration
     for name, series in (("front", res.front), ("rear", res.rear)):

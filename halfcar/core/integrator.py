@@ -10,7 +10,10 @@ output points inside a bracket come from the cached powers of the one-step
 map (:mod:`halfcar.core.steps`). So the
 bracket, and with it what events are found, does not depend on the output
 step ``dt``. Road breakpoints are scheduled events at known times; a road
-jump passes an impulse through each element's damping.
+jump passes an impulse through each element's damping
+(:mod:`halfcar.core.jumps`); after every event the elements are settled on
+their branches (:mod:`halfcar.core.settle`). With the in-kernel metrics on,
+each interval also feeds :mod:`halfcar.core.metrics` from its exact series.
 
 Everything is plain arrays: the model reaches the kernel only through the
 element tables built by :mod:`halfcar.assembly`.
@@ -19,57 +22,16 @@ element tables built by :mod:`halfcar.assembly`.
 import numpy as np
 
 from .jit import jit
-from .locator import first_crossing, poly_value, poly_value_slope
+from .jumps import jump_damping
+from .locator import first_crossing, poly_value, poly_value_slope, second_crossing
 from . import metrics as mt
-from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_METRIC, COLS_STEPS,
-                     MAX_BRACKET_STEPS, ORDER_BRACKET, ORDER_SHORT, assemble_generator,
-                     fill_slot, regime_index)
+from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
+                     ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
+from .rows import dot_scale, row_dot
 from .series import ROW_STRIDE, propagate_series, series_coefficients
+from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
 from .steps import apply_columns, apply_four_columns
 from . import status as st
-
-# Relative size below which a guard value or derivative counts as zero.
-_ZERO_TOL = 1e-12
-# A guard counts as at zero where it would reach zero within this fraction
-# of the current time scale: events are located to round-off of t, so the
-# state at an event holds g ~ g' * ulp(t), not 0.
-_TIME_TOL = 1e-12
-from .regime import MAX_ORDER as _MAX_ORDER
-
-
-@jit
-def _dot_scale(row, z):
-    """``row . z`` and ``sum |row_i z_i|`` (the scale its round-off lives on)."""
-    acc = 0.0
-    scale = 0.0
-    for i in range(z.shape[0]):
-        term = row[i] * z[i]
-        acc += term
-        scale += abs(term)
-    return acc, scale
-
-
-@jit
-def _dot_scale_slot(rows, slot, g, z, n_cols):
-    """:func:`_dot_scale` of the cached row ``rows[slot, g]`` over its first
-    ``n_cols`` entries (it is zero beyond them).
-
-    Cached rows are indexed in place throughout the loop: an array view
-    made there costs two atomic reference-count updates each time.
-    """
-    acc = 0.0
-    scale = 0.0
-    for i in range(n_cols):
-        term = rows[slot, g, i] * z[i]
-        acc += term
-        scale += abs(term)
-    return acc, scale
-
-
-@jit
-def _at_zero(g, scale, rate, time_scale):
-    """Whether a guard value ``g`` is zero up to round-off at the event."""
-    return abs(g) <= _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
 
 
 @jit
@@ -105,119 +67,11 @@ def _relative_rows(rows, offset, nq, nr, out):
 
 
 @jit
-def _matvec(mat, vec, out):
-    for i in range(mat.shape[0]):
-        acc = 0.0
-        for j in range(vec.shape[0]):
-            acc += mat[i, j] * vec[j]
-        out[i] = acc
-
-
-@jit
 def _road_state(t, seg_t, seg_y, seg_s, z, nq, nr):
     """Exact road heights and rates at ``t`` from the current road segments."""
     for i in range(nr):
         z[2 * nq + i] = seg_y[i] + seg_s[i] * (t - seg_t[i])
         z[2 * nq + nr + i] = seg_s[i]
-
-
-@jit
-def select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c,
-                    br_f0, br_has_guard, br_guard_row, zmat, v1, v2, v3,
-                    time_scale, n_branch, slot_of, slot_z):
-    """Settle every element on the branch the flow at ``z`` stays in.
-
-    A guard with ``g > 0`` is left at once; at ``g = 0`` (within round-off)
-    the sign of the first non-zero of ``g', g'', g'''`` in the candidate
-    regime decides. Repeats until no element moves. Returns a status code.
-    """
-    ne = elem_a.shape[0]
-    max_iter = 8 + 4 * br_k.shape[1] * ne
-    for _ in range(max_iter):
-        # The candidate regime's generator: from the cache when it is there.
-        cached = slot_of[regime_index(branch, n_branch)]
-        if cached >= 0:
-            gen = slot_z[cached]
-        else:
-            assemble_generator(minv, elem_a, elem_b, offset, branch, br_k,
-                               br_c, br_f0, zmat)
-            gen = zmat
-        n_known = 0  # how many of Z z, Z^2 z, Z^3 z are computed (lazily)
-        changed = False
-        for e in range(ne):
-            b = branch[e]
-            for side in range(2):
-                if not br_has_guard[e, b, side]:
-                    continue
-                row = br_guard_row[e, b, side]
-                g, scale = _dot_scale(row, z)
-                if n_known < 1:
-                    _matvec(gen, z, v1)
-                    n_known = 1
-                rate, _ = _dot_scale(row, v1)
-                at_zero = _at_zero(g, scale, rate, time_scale)
-                leave = g > 0.0 and not at_zero
-                if at_zero:
-                    for order in range(3):
-                        if order == 0:
-                            d, sd = _dot_scale(row, v1)
-                        elif order == 1:
-                            if n_known < 2:
-                                _matvec(gen, v1, v2)
-                                n_known = 2
-                            d, sd = _dot_scale(row, v2)
-                        else:
-                            if n_known < 3:
-                                _matvec(gen, v2, v3)
-                                n_known = 3
-                            d, sd = _dot_scale(row, v3)
-                        if d > _ZERO_TOL * sd:
-                            leave = True
-                            break
-                        if d < -_ZERO_TOL * sd:
-                            break
-                if leave:
-                    branch[e] = b - 1 if side == 0 else b + 1
-                    changed = True
-                    break
-        if not changed:
-            return st.OK
-    return st.BRANCH_UNSETTLED
-
-
-@jit
-def _guard_state(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot, z,
-                 time_scale, g_val, g_der, zero_mark, g_side):
-    """The guards of cached regime ``slot`` at ``z``: value, rate, whether
-    at zero (within round-off) and the side each is on (at zero: the side
-    it moves to), written to ``g_val, g_der, zero_mark, g_side``.
-
-    Returns whether every switching guard clearly keeps the flow in, by a
-    margin far beyond the tolerances of :func:`select_branches` (``g`` well
-    below zero, or at zero with ``g'`` clearly negative): a shortcut only,
-    False sends the caller to :func:`select_branches`. The margins (1e3 on
-    the zero test, 1e-9 against 1e-12 on the rate) keep it to cases that
-    function decides the same way, away from round-off.
-    """
-    settled = True
-    for gi in range(slot_ng[slot]):
-        n_cols = slot_cols[slot, COLS_GUARD0 + gi]
-        g, scale = _dot_scale_slot(slot_grow, slot, gi, z, n_cols)
-        rate, rate_scale = _dot_scale_slot(slot_gdrow, slot, gi, z, n_cols)
-        g_val[gi] = g
-        g_der[gi] = rate
-        zero_mark[gi] = _at_zero(g, scale, rate, time_scale)
-        g_side[gi] = 0.0
-        if not zero_mark[gi] and g != 0.0:
-            g_side[gi] = 1.0 if g > 0.0 else -1.0
-        elif rate != 0.0:
-            g_side[gi] = 1.0 if rate > 0.0 else -1.0
-        if slot_gtarget[slot, gi] >= 0 and settled:
-            tol = _ZERO_TOL * scale + abs(rate) * _TIME_TOL * time_scale
-            # Well inside, or at zero (the event leaves g ~ ulp on either
-            # side) and moving in.
-            settled = g < -1e3 * tol or (abs(g) <= 0.5 * tol and rate < -1e-9 * rate_scale)
-    return settled
 
 
 @jit
@@ -261,16 +115,15 @@ _ONE_STEP = 1  # cached map over one output step
 _SERIES = 2    # local series (off the grid, or dt longer than a bracket)
 
 
+
 @jit
 def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
               br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
               branch0, q0, qd0, road_y0, road_slope0,
               sch_t, sch_axle, sch_height, sch_jump, sch_slope,
               dt, n_out, bracket_fraction, max_cluster, cache,
-              out_state, keep_trajectory, metric_row, metric_params, metric_acc,
-              branch_start,
-              events, event_ids,
-              counts, fail_time):
+              out_state, keep_trajectory, metric_params, metric_acc,
+              branch_start, events, event_ids, counts, fail_time):
     """Integrate an assembled car exactly over ``n_out`` output points.
 
     Parameters
@@ -284,14 +137,15 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     br_k, br_c, br_f0 : ndarray, shape (ne, B)
         Branch force law ``f = k d + c d' + f0`` (N/m, N s/m, N).
     br_imp : ndarray, shape (ne, B, 2)
-        Damping (N s/m) that a road jump passes through the element, for a
-        jump driving ``d`` down (index 0) or up (index 1).
+        Damping (N s/m) the branch passes over a road jump driving ``d``
+        down (index 0) or up (index 1) (:mod:`halfcar.core.jumps`).
     br_has_guard : ndarray of bool, shape (ne, B, 2)
         Whether the branch has a lower (0) / upper (1) boundary.
     br_guard_row : ndarray, shape (ne, B, 2, N)
         Boundary as an affine function of ``z``, negative inside the branch.
     obs_row, obs_value_row : ndarray, shape (no, N)
-        Observers: the rate whose zeros are the extrema, and the value.
+        Observers: the rate whose zeros are the extrema, and the value. A
+        metrics run needs the three of :mod:`halfcar.core.metrics`.
     offset : ndarray, shape (nq, nr)
         ``E``: static coordinates per unit road height; the kernel works in
         ``q - E y`` so round-off scales with the motion, not the road.
@@ -307,31 +161,32 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     dt : float
         Output step (s).
     n_out : int
-        Number of output points (``t = 0 .. (n_out - 1) dt``).
+        Number of output points (``t = 0 .. (n_out - 1) dt``); the run ends
+        at the last. A metrics run needs no grid: ``n_out = 2`` and ``dt``
+        the run's length.
     bracket_fraction : float
         Longest bracket as a fraction of the regime's shortest period.
     max_cluster : int
         Cluster limit: most switching events before the integrator completes
-        one interval without a switch (grazing, Zeno-like chattering).
+        one interval without a switch (a guard against a future element
+        whose force law is discontinuous; continuous ones never reach it).
     cache : tuple
         Regime cache from :func:`halfcar.core.regime.new_cache`, for this
-        assembly, ``dt`` and ``bracket_fraction``; filled as regimes are met
-        and reusable across runs.
+        assembly and its observers, ``dt`` and ``bracket_fraction``; filled
+        as regimes are met and reusable across runs.
     out_state : ndarray, shape (n_out, 2 nq), C-contiguous
         Written when ``keep_trajectory``: ``[q - E y, q' - E y']`` at each
         output time (after any jump); the caller adds back the road, known
         exactly. Otherwise untouched (may have no rows).
     keep_trajectory : bool
-        False for a metrics-only run: no trajectory, and the event and
-        extremum buffers are rings (the newest entries kept).
-    metric_row : ndarray, shape (2 nq + nr,)
-        The metric's observable (pitch) on the absolute ``[q, q', y]``. A
-        regime cache serves one metric row.
-    metric_params : ndarray, shape (6,)
-        ``[front input time, rear input time, event window start, event
-        window end, residual window length, on (1) / off (0)]`` (s).
+        False for a metrics run: no trajectory, and the event and extremum
+        buffers are rings (the newest entries kept).
+    metric_params : ndarray, shape (N_PARAMS,)
+        :mod:`halfcar.core.metrics` parameters; ``metric_params[ON] = 0``
+        turns the metrics off.
     metric_acc : ndarray, shape (ACC_SIZE,)
-        Written when on: see :func:`halfcar.core.metrics.new_metric_acc`.
+        Written when on, from :func:`halfcar.core.metrics.new_metric_acc`'s
+        state.
     branch_start : ndarray of int, shape (ne,)
         Written: the branches at ``t = 0+``; later ones follow from the
         switching events.
@@ -366,8 +221,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     (slot_of, slot_regime, next_slot_box, slot_z, slot_phi_dt, slot_phi_br,
      slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-     slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
-     slot_cols) = cache
+     slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols) = cache
     n_slots = slot_regime.shape[0]
 
     # Work arrays.
@@ -375,15 +229,19 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     z1 = np.zeros(size)
     zs = np.zeros(size)
     zmat = np.zeros((size, size))
-    v1 = np.zeros(size)
-    v2 = np.zeros(size)
-    v3 = np.zeros(size)
-    coef = np.zeros(_MAX_ORDER + 1)
-    vcoef = np.zeros(_MAX_ORDER + 1)
+    powers = np.zeros((MAX_DERIVATIVE, size))
+    abs_powers = np.zeros((MAX_DERIVATIVE, size))
+    taylor = np.zeros((ne, MAX_DERIVATIVE + 1))
+    taylor_scale = np.zeros((ne, MAX_DERIVATIVE + 1))
+    at_side = np.zeros(ne, dtype=np.int64)
+    settle_order = np.zeros(ne, dtype=np.int64)
+    coef = np.zeros(MAX_ORDER + 1)
+    vcoef = np.zeros(MAX_ORDER + 1)
+    square = np.zeros(2 * MAX_ORDER + 1)
     # Each observer's rate coefficients, kept from its location for the
     # kind of its extremum (the locator overwrites ``coef``).
-    obs_coef = np.zeros((n_guard_max, _MAX_ORDER + 1))
-    work = np.zeros(_MAX_ORDER + 1)
+    obs_coef = np.zeros((n_guard_max, MAX_ORDER + 1))
+    work = np.zeros(MAX_ORDER + 1)
     series_tmp = np.zeros(ROW_STRIDE * n)
     g_val = np.zeros(n_guard_max)
     g_der = np.zeros(n_guard_max)
@@ -392,6 +250,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     zero_mark = np.zeros(n_guard_max, dtype=np.bool_)
     g_side = np.zeros(n_guard_max)
     obs_tau = np.zeros(n_guard_max)
+    obs_tau2 = np.zeros(n_guard_max)
     old_branch = np.zeros(ne, dtype=np.int64)
     dy = np.zeros(nr)
     impulse = np.zeros(nq)
@@ -403,15 +262,15 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     ring = not keep_trajectory
     flat_out = out_state.reshape(out_state.size)
     metrics_on = metric_params[mt.ON] > 0.0
-    # Pitch at the outputs of an interval: [0] the one at its start.
-    pvals = np.zeros(MAX_BRACKET_STEPS + 1)
-    pending = False  # pvals[0] holds output k - 1, not yet fed
     counts[0] = 0
     counts[1] = 0
     counts[2] = 0
     fail_time[0] = 0.0
     n_ev = 0
     n_ex = 0
+    # Tolerances scale with the run's length, not with t or dt: the same
+    # decisions in every run of one car, whatever its output grid.
+    time_scale = (n_out - 1) * dt
 
     # Relative coordinates z~ = T z; rows of affine functions as r T^-1.
     n_rows = br_guard_row.shape[0] * br_guard_row.shape[1] * 2
@@ -422,12 +281,6 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     value_rows = np.zeros(obs_value_row.shape)
     _relative_rows(obs_row, offset, nq, nr, rate_rows)
     _relative_rows(obs_value_row, offset, nq, nr, value_rows)
-    metric_rows = np.zeros((1, size))
-    if metrics_on:
-        metric_abs = np.zeros((1, size))
-        metric_abs[0, :metric_row.shape[0]] = metric_row
-        _relative_rows(metric_abs, offset, nq, nr, metric_rows)
-    metric_rel = metric_rows[0]
 
     for i in range(nq):
         z[i] = q0[i]
@@ -446,10 +299,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     # The guards of the regime ahead are already evaluated at z (by the
     # settling shortcut): the regime lookup need not repeat it.
     guards_known = False
+    # The heave at each axle's input, for the peak rule (until both known).
+    need_refs = metrics_on
 
     while True:
         # ---- scheduled road events at the current time (and the start) ----
         if first or (isch < ns and sch_t[isch] <= t):
+            for e in range(ne):
+                old_branch[e] = branch[e]
             # Road changes are applied in absolute coordinates.
             _shift_road(z, offset, nq, nr, 1.0)
             for i in range(nr):
@@ -467,7 +324,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     jumped = True
             if jumped:
                 # A jump makes y' a Dirac pulse: each element's damping
-                # passes the impulse -a c (b . dy), c of the direction driven.
+                # passes the impulse -a c (b . dy) (halfcar.core.jumps).
                 for i in range(nq):
                     impulse[i] = 0.0
                 for e in range(ne):
@@ -476,7 +333,10 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                         dw += elem_b[e, i] * dy[i]
                     if dw == 0.0:
                         continue
-                    c_imp = br_imp[e, branch[e], 0 if dw < 0.0 else 1]
+                    c_imp, b_end = jump_damping(e, branch[e], dy, z, elem_b, n_branch,
+                                                br_imp, br_has_guard, br_guard_row, nq, nr)
+                    # The branch at the jump's end starts the settling.
+                    branch[e] = b_end
                     for i in range(nq):
                         impulse[i] -= elem_a[e, i] * c_imp * dw
                 for i in range(nq):
@@ -486,21 +346,17 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     z[nq + i] += acc
             _road_state(t, seg_t, seg_y, seg_s, z, nq, nr)
             _shift_road(z, offset, nq, nr, -1.0)
-            for e in range(ne):
-                old_branch[e] = branch[e]
             # As after a switch: a cached regime whose guards clearly keep
             # the flow in needs no full test (most breakpoints move no branch).
             target = slot_of[regime_index(branch, n_branch)]
-            guards_known = target >= 0 and _guard_state(
-                slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
-                t + dt, g_val, g_der, zero_mark, g_side)
+            guards_known = target >= 0 and guard_state(
+                slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slot_ng, slot_cols, target,
+                z, time_scale, g_val, g_der, zero_mark, g_side, settle_order, True)
             if not guards_known:
-                status = select_branches(z, branch, minv, elem_a, elem_b, offset,
-                                         br_k, br_c, br_f0, br_has_guard,
-                                         guard_rows, zmat, v1, v2, v3, t + dt,
-                                         n_branch, slot_of, slot_z)
-                if status != st.OK:
-                    break
+                select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
+                                br_has_guard, guard_rows, zmat, powers, abs_powers, taylor,
+                                taylor_scale, at_side, settle_order, time_scale,
+                                n_branch, slot_of, slot_z)
             if first:
                 for e in range(ne):
                     branch_start[e] = branch[e]
@@ -511,6 +367,12 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     status = st.EVENT_BUFFER_FULL
                     break
             slot = -2
+
+        if need_refs:
+            mt.references(metric_acc, metric_params, t, row_dot(value_rows, mt.OBS_FRONT, z),
+                          row_dot(value_rows, mt.OBS_REAR, z))
+            need_refs = (metric_acc[mt.F_REF] != metric_acc[mt.F_REF]
+                         or metric_acc[mt.R_REF] != metric_acc[mt.R_REF])
 
         # ---- regime lookup (after any change of branches) ----
         if slot == -2:
@@ -523,15 +385,15 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     slot_of[slot_regime[slot]] = -1
                 status = fill_slot(slot, branch, minv, elem_a, elem_b, offset,
                                    br_k, br_c, br_f0, br_has_guard, guard_rows,
-                                   rate_rows, value_rows, dt, bracket_fraction,
-                                   metric_rel, metrics_on, cache)
+                                   rate_rows, value_rows, dt, bracket_fraction, cache)
                 if status != st.OK:
                     break
                 slot_of[rid] = slot
                 slot_regime[slot] = rid
             if not guards_known:
-                _guard_state(slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, slot,
-                             z, t + dt, g_val, g_der, zero_mark, g_side)
+                guard_state(slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slot_ng,
+                            slot_cols, slot, z, time_scale, g_val, g_der, zero_mark, g_side,
+                            settle_order, False)
             guards_known = False
         first = False
 
@@ -540,15 +402,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             if keep_trajectory:
                 for i in range(n):
                     out_state[k, i] = z[i]
-            if metrics_on:
-                # Fed with the interval's outputs (one call per interval).
-                pvals[0], _ = _dot_scale(metric_rel, z)
-                pending = True
             k += 1
             counts[2] = k
             if k >= n_out:
-                if pending:
-                    mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
                 break
 
         # ---- the next interval ----
@@ -576,9 +432,6 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         h = t_end - t
         if h <= 0.0:
             # A breakpoint exactly here: handled at the top of the loop.
-            if pending:
-                mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
-                pending = False
             t = t_end
             continue
 
@@ -608,14 +461,19 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         tau_switch = np.inf
         fired = -1
         any_obs = False
-        # A metrics-only run needs no extrema past the third peaks.
-        no_extrema = ring and metrics_on and metric_acc[mt.N_FRONT] >= 3.0 \
-            and metric_acc[mt.N_REAR] >= 3.0
         for gi in range(ng):
             switching = slot_gtarget[slot, gi] >= 0
             obs_tau[gi] = -1.0
-            if no_extrema and not switching:
-                continue
+            obs_tau2[gi] = -1.0
+            # A metrics run skips the extrema it does not need: those it never
+            # will again entirely, those it will later after the sign tests
+            # (their sides must stay known).
+            need = mt.NEEDED
+            if metrics_on and not switching:
+                need = mt.observer_needed(metric_acc, metric_params,
+                                          -1 - slot_gelem[slot, gi], t, t_end)
+                if need == mt.NEVER:
+                    continue
             g_cols = slot_cols[slot, COLS_GUARD0 + gi]
             g1 = 0.0
             d1 = 0.0
@@ -624,6 +482,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 d1 += slot_gdrow[slot, gi, j] * z1[j]
             g1_val[gi] = g1
             g1_der[gi] = d1
+            if need == mt.LATER:
+                continue
             g0 = g_val[gi]
             d0 = g_der[gi]
             crossed = g1 != 0.0 and g_side[gi] != 0.0 and \
@@ -640,6 +500,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             series_coefficients(slot_gser, slot, gi, z, order, g_cols, coef, 0)
             if zero_mark[gi]:
                 coef[0] = 0.0
+                if switching:
+                    drop_round_off(coef, order, settle_order[slot_gelem[slot, gi]])
             if not switching:
                 for j in range(order + 1):
                     obs_coef[gi, j] = coef[j]
@@ -658,42 +520,67 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 if tau >= 0.0:
                     obs_tau[gi] = tau
                     any_obs = True
+                    if not crossed and tau < h:
+                        # Back to the starting side by the end: the rate
+                        # turned and crossed again (two extrema in one
+                        # interval, at most: it turns at most once).
+                        for j in range(order + 1):
+                            coef[j] = obs_coef[gi, j]
+                        obs_tau2[gi] = second_crossing(coef, order, tau, h, work)
 
         # ---- observers: exact extrema up to the first switch ----
         if any_obs:
             for gi in range(ng):
-                tau = obs_tau[gi]
-                # An extremum tied with the switch (to round-off) is taken
-                # now: after the switch its guard starts at zero.
-                if tau < 0.0 or tau > tau_switch * (1.0 + 1e-12):
-                    continue
-                o = -1 - slot_gelem[slot, gi]
-                if n_ex >= events.shape[1] and not ring:
-                    status = st.EXTREMA_BUFFER_FULL
+                for which in range(2):
+                    tau = obs_tau[gi] if which == 0 else obs_tau2[gi]
+                    # An extremum tied with the switch (to round-off) is taken
+                    # now: after the switch its guard starts at zero.
+                    if tau < 0.0 or tau > tau_switch * (1.0 + 1e-12):
+                        continue
+                    o = -1 - slot_gelem[slot, gi]
+                    if n_ex >= events.shape[1] and not ring:
+                        status = st.EXTREMA_BUFFER_FULL
+                        break
+                    slot_ex = n_ex % events.shape[1]
+                    series_coefficients(slot_vser, slot, o, z, order, size, vcoef, 0)
+                    value = poly_value(vcoef, order, tau)
+                    # The rate's series, as kept before the locator (a copy
+                    # costs less than computing it again).
+                    for j in range(order + 1):
+                        coef[j] = obs_coef[gi, j]
+                    rate, slope = poly_value_slope(coef, order, tau)
+                    if slope == 0.0:
+                        # The kind from the rate before the root.
+                        before = 0.0 if which == 0 else obs_tau[gi]
+                        slope = -poly_value(coef, order, 0.5 * (before + tau))
+                    kind = 1 if slope < 0.0 else -1
+                    events[EXTREMUM_TIME, slot_ex] = t + tau
+                    events[EXTREMUM_VALUE, slot_ex] = value
+                    event_ids[EXTREMUM_OBSERVER, slot_ex] = o
+                    event_ids[EXTREMUM_KIND, slot_ex] = kind
+                    n_ex += 1
+                    if metrics_on:
+                        if o == mt.OBS_DIFFERENCE:
+                            mt.event_extremum(metric_acc, metric_params, t + tau, value)
+                        elif mt.count_peak(metric_acc, metric_params, o, t + tau, value,
+                                           kind):
+                            # The rear heave at the front's third peak, exactly.
+                            series_coefficients(slot_vser, slot, mt.OBS_REAR, z, order,
+                                                size, vcoef, 0)
+                            metric_acc[mt.X2] = poly_value(vcoef, order, tau)
+                if status != st.OK:
                     break
-                slot_ex = n_ex % events.shape[1]
-                series_coefficients(slot_vser, slot, o, z, order, size, vcoef, 0)
-                value = poly_value(vcoef, order, tau)
-                # The rate's series, as kept before the locator (a copy costs
-                # less than computing it again).
-                for j in range(order + 1):
-                    coef[j] = obs_coef[gi, j]
-                rate, slope = poly_value_slope(coef, order, tau)
-                if slope == 0.0:
-                    slope = -poly_value(coef, order, 0.5 * tau)
-                events[EXTREMUM_TIME, slot_ex] = t + tau
-                events[EXTREMUM_VALUE, slot_ex] = value
-                event_ids[EXTREMUM_OBSERVER, slot_ex] = o
-                event_ids[EXTREMUM_KIND, slot_ex] = 1 if slope < 0.0 else -1
-                n_ex += 1
-                # The paper's third peaks, counted from each axle's input; the
-                # rear heave at the front's third peak for the sync error.
-                if metrics_on and o < 2 and mt.third_peak(
-                        metric_acc, metric_params, o, t + tau, value) and n_obs > 1:
-                    series_coefficients(slot_vser, slot, 1, z, order, size, vcoef, 0)
-                    metric_acc[mt.X2] = poly_value(vcoef, order, tau)
             if status != st.OK:
                 break
+
+        # ---- metrics: exact window integrals over the interval crossed ----
+        if metrics_on:
+            h_run = tau_switch if fired >= 0 else h
+            if mt.interval_in_windows(metric_acc, metric_params, t, t + h_run):
+                series_coefficients(slot_vser, slot, mt.OBS_DIFFERENCE, z, order, size,
+                                    vcoef, 0)
+                mt.interval_integrals(metric_acc, metric_params, t, h_run, vcoef, order,
+                                      square)
 
         # ---- output points inside a bracket, before any switch ----
         k_bracket = k
@@ -718,32 +605,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 else:
                     apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS], 0,
                                   m_out * n, flat_out, k * n)
-            if metrics_on and m_out > 0:
-                # The batch starts with the pending sample, if any (no view
-                # of pvals: a view passed on costs atomic reference counts).
-                start = 0 if pending else 1
-                k_first = k - 1 + start
-                count = m_out + 1 - start
-                if mt.relevant(k_first, k_end, dt, metric_acc[mt.LAST_T],
-                               metric_acc[mt.HAVE_LAST], metric_params[mt.EVENT_START],
-                               metric_params[mt.EVENT_STOP], metric_acc[mt.T3F],
-                               metric_params[mt.RESIDUAL_LENGTH]):
-                    apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], 0, m_out,
-                                  pvals, 1 - start)
-                    mt.accumulate(k_first, count, dt, pvals, metric_params[mt.EVENT_START],
-                                  metric_params[mt.EVENT_STOP],
-                                  metric_params[mt.RESIDUAL_LENGTH], metric_acc)
-                else:
-                    # Only the last sample, the left end of the next pair.
-                    apply_columns(slot_metric, slot, z, slot_cols[slot, COLS_METRIC], m_out - 1,
-                                  1, pvals, 1)
-                    mt.skip(k_end - 1, dt, pvals[1], metric_acc)
-                pending = False
             k = k_end
             counts[2] = k
-        if pending:
-            mt.feed(k - 1, 1, dt, pvals, metric_params, metric_acc)
-            pending = False
 
         if fired >= 0:
             # ---- a switching event inside the interval ----
@@ -779,16 +642,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # Usually the new regime is cached and the flow clearly stays in
             # it: then its guard rows settle it; otherwise the full test.
             target = slot_of[regime_index(branch, n_branch)]
-            guards_known = target >= 0 and _guard_state(
-                slot_grow, slot_gdrow, slot_gtarget, slot_ng, slot_cols, target, z,
-                t + dt, g_val, g_der, zero_mark, g_side)
+            guards_known = target >= 0 and guard_state(
+                slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slot_ng, slot_cols, target,
+                z, time_scale, g_val, g_der, zero_mark, g_side, settle_order, True)
             if not guards_known:
-                status = select_branches(z, branch, minv, elem_a, elem_b, offset,
-                                         br_k, br_c, br_f0, br_has_guard,
-                                         guard_rows, zmat, v1, v2, v3, t + dt,
-                                         n_branch, slot_of, slot_z)
-                if status != st.OK:
-                    break
+                select_branches(z, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
+                                br_has_guard, guard_rows, zmat, powers, abs_powers, taylor,
+                                taylor_scale, at_side, settle_order, time_scale,
+                                n_branch, slot_of, slot_z)
             n_ev = _record_events(t, branch, old_branch, events, event_ids, n_ev, ring)
             if n_ev < 0:
                 status = st.EVENT_BUFFER_FULL
@@ -818,6 +679,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         n_ev = 0
     counts[0] = n_ev
     counts[1] = n_ex
+    if metrics_on:
+        metric_acc[mt.T_END] = t
     if status != st.OK:
         fail_time[0] = t
     return status

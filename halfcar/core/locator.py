@@ -240,3 +240,36 @@ def first_crossing(c, order, h, direction, zero_start, work):
     c.shape  # noqa: B018 -- both arrays live to the exit (see bracketed_root)
     work.shape  # noqa: B018
     return tau
+
+
+@jit
+def second_crossing(c, order, first, h, work):
+    """The second sign change of the polynomial on ``(first, h]``.
+
+    For an observer whose rate has the same sign at both ends of the
+    sub-step but crossed zero at ``first``: it turned once in between (at
+    most once on a sub-step) and crossed back. ``c`` holds the whole
+    series (not shifted); ``work`` is scratch of ``order`` entries.
+
+    Returns
+    -------
+    float
+        ``tau`` in ``(first, h]``, or ``-1.0`` if the polynomial does not
+        cross back (a tangency at the turn).
+    """
+    for j in range(order):
+        work[j] = (j + 1) * c[j + 1]
+    # Where it turns: the derivative's root after the first crossing.
+    turn = first
+    d_first = poly_value(work, order - 1, first)
+    d_h = poly_value(work, order - 1, h)
+    if d_first * d_h < 0.0:
+        turn = bracketed_root(work, order - 1, first, h, d_first, d_h)
+    p_turn = poly_value(c, order, turn)
+    p_h = poly_value(c, order, h)
+    tau = -1.0
+    if p_turn != 0.0 and ((p_turn > 0.0) != (p_h > 0.0) or p_h == 0.0):
+        tau = bracketed_root(c, order, turn, h, p_turn, p_h)
+    c.shape  # noqa: B018 -- both arrays live to the exit (see bracketed_root)
+    work.shape  # noqa: B018
+    return tau

@@ -1,248 +1,307 @@
-"""In-kernel flat-ride metrics: windowed pitch RMS and peak, fed output by output.
+"""In-kernel flat-ride metrics, on the exact solution.
 
-A metrics-only run (a sweep) keeps no trajectory: the integrator hands the
-normalised pitch ``p`` at each output time to :func:`accumulate`, which keeps
-the sums of DESIGN.md §5 with the same rule as
-:func:`halfcar.metrics.window_rms` (trapezoid over the output samples, the
-window ends interpolated). The third-peak entries are written by the
-integrator when it locates the extrema.
+A metrics run needs three observers, in this order: the body heave at the
+front axle, at the rear axle, and their difference ``d = x2 - x1`` (m; the
+pitch times the wheelbase). Everything is computed from the exact local
+polynomials the integrator already has over each interval it crosses, so no
+metric depends on an output grid:
+
+* peaks are the located extrema of the heave observers, counted by the
+  lobe rule of :func:`count_peak`;
+* the rear heave at the front's third peak comes from the rear observer's
+  exact series at that instant (the integrator evaluates it);
+* ``int d^2 dt`` over a window is the integral of the square of ``d``'s
+  series over each interval inside it (:func:`interval_integrals`), exact
+  to round-off;
+* the peak of ``|d|`` over the event window is the largest of ``|d|`` at
+  the window's ends and at the located extrema of ``d`` inside it.
+
+The caller normalises: ``pitch / (h / l) = d / h``.
 """
 
 import numpy as np
 
 from .jit import jit
+from .locator import poly_value
 
 # Layout of the accumulator.
-T3F, X1, X2, T3R = 0, 1, 2, 3
-EV_SUM, EV_PEAK, RES_SUM = 4, 5, 6
-N_FRONT, N_REAR, LAST_T, LAST_P, HAVE_LAST = 7, 8, 9, 10, 11
-EV_COVER, RES_COVER = 12, 13
-ACC_SIZE = 14
+T3F, X1, X2, T3R = 0, 1, 2, 3            # front third peak: time, heave, rear heave; rear third peak time
+EV_SUM, EV_PEAK, RES_SUM = 4, 5, 6       # int d^2 over the event window, peak |d| there; residual int d^2
+N_FRONT, N_REAR = 7, 8                   # peaks counted after each input
+F_LAST, F_SIDE, R_LAST, R_SIDE = 9, 10, 11, 12   # current lobe: extreme (m), side (+1 above, -1 below, 0 none)
+F_REF, R_REF = 13, 14                    # heave at each axle's input (NaN until reached)
+T_END = 15                               # time reached (s)
+ACC_SIZE = 16
 
-# Layout of the window parameters.
-FRONT_INPUT, REAR_INPUT, EVENT_START, EVENT_STOP, RESIDUAL_LENGTH, ON = range(6)
+# Layout of the parameters.
+FRONT_INPUT, REAR_INPUT, EVENT_START, EVENT_STOP, RESIDUAL_LENGTH, ON, LEVEL, BAND = range(8)
+N_PARAMS = 8
+
+#: Observers of a metrics run.
+OBS_FRONT, OBS_REAR, OBS_DIFFERENCE = 0, 1, 2
+N_METRIC_OBSERVERS = 3
+
+# Flags of what could not be evaluated (:func:`finish`).
+NO_FRONT_THIRD_PEAK = 1
+NO_REAR_THIRD_PEAK = 2
+RESIDUAL_PAST_END = 4
+EVENT_PAST_END = 8
+REAR_INPUT_PAST_END = 16
+
+# Columns of :func:`finish`'s output.
+SYNC_HEIGHT, SYNC_TIME, RESIDUAL_RMS, EVENT_RMS, EVENT_PEAK, THIRD_PEAK = range(6)
+N_FINISHED = 6
+
+
+@jit(inline="always")
+def set_params(params, front_input, rear_input, event_window, residual_window, level, band):
+    """Fill ``params`` (shape (N_PARAMS,)) for a run whose road reaches the
+    front at ``front_input`` and the rear at ``rear_input`` (s); the event
+    window opens at the rear input (windows in s). ``level`` (m): the road's
+    final height, about which the peaks are counted; ``band`` (m): the
+    hysteresis of that count (:func:`count_peak`)."""
+    params[FRONT_INPUT] = front_input
+    params[REAR_INPUT] = rear_input
+    params[EVENT_START] = rear_input
+    params[EVENT_STOP] = rear_input + event_window
+    params[RESIDUAL_LENGTH] = residual_window
+    params[ON] = 1.0
+    params[LEVEL] = level
+    params[BAND] = band
 
 
 @jit
 def new_metric_acc():
-    """A fresh accumulator: ``[t3f, x1(t3f), x2(t3f), t3r, event sum p^2,
-    event peak |p|, residual sum p^2, front peaks, rear peaks, last t,
-    last p, have last, event cover, residual cover]`` (times NaN, sums 0)."""
+    """A fresh accumulator (times and references NaN, sums and counts 0)."""
     acc = np.zeros(ACC_SIZE)
+    reset_metric_acc(acc)
+    return acc
+
+
+@jit
+def reset_metric_acc(acc):
+    """Set ``acc`` to the fresh state of :func:`new_metric_acc`."""
+    acc[:] = 0.0
     acc[T3F] = np.nan
     acc[X1] = np.nan
     acc[X2] = np.nan
     acc[T3R] = np.nan
-    return acc
+    acc[F_REF] = np.nan
+    acc[R_REF] = np.nan
 
 
 @jit(inline="always")
-def _window_part(t0, p0, t1, p1, w0, w1):
-    """Trapezoid of ``p^2`` over ``[t0, t1]`` within the window ``[w0, w1]``,
-    the ends interpolated: ``(sum, covered time, peak |p| at the ends)``."""
-    a = max(t0, w0)
-    b = min(t1, w1)
-    if not b > a:
-        return 0.0, 0.0, 0.0
-    slope = (p1 - p0) / (t1 - t0)
-    pa = p0 + slope * (a - t0)
-    pb = p0 + slope * (b - t0)
-    return 0.5 * (b - a) * (pa * pa + pb * pb), b - a, max(abs(pa), abs(pb))
+def _start_side(ref, level, band):
+    """The side of the level the heave starts on (0 within the band)."""
+    side = 0.0
+    if ref - level > band:
+        side = 1.0
+    elif ref - level < -band:
+        side = -1.0
+    return side
 
 
-@jit
-def relevant(k0, k1, dt, last_t, have_last, event_start, event_stop, t3f,
-             residual_length):
-    """Whether the pairs of samples ending at outputs ``k0 .. k1-1`` (the
-    first one from the last sample seen) reach into a window.
+@jit(inline="always")
+def references(acc, params, t, front, rear):
+    """Record each axle's heave the first time the run reaches its input,
+    and the side of the final level it starts on."""
+    if acc[F_REF] != acc[F_REF] and t >= params[FRONT_INPUT]:
+        acc[F_REF] = front
+        acc[F_SIDE] = _start_side(front, params[LEVEL], params[BAND])
+    if acc[R_REF] != acc[R_REF] and t >= params[REAR_INPUT]:
+        acc[R_REF] = rear
+        acc[R_SIDE] = _start_side(rear, params[LEVEL], params[BAND])
 
-    Scalars only (``acc[LAST_T]``, ``acc[HAVE_LAST]``, the event window,
-    ``acc[T3F]``, the residual window's length): the integrator asks this
-    at every bracket, and array arguments would cost atomic reference
-    counts on each call.
 
-    Until the front's third peak is found the residual window is unknown,
-    but it starts after every output the integrator has passed, so no pair
-    seen so far reaches it; the pair across its start is formed later, from
-    the last sample seen (kept even when a batch is skipped).
+@jit(inline="always")
+def _lobe(count, last, side, value, kind, level, band):
+    """One extremum into the lobe count: ``(count, last, side, counted)``.
+
+    ``counted`` is 1 when the extremum starts a new lobe (a new peak), 2
+    when it is further out in the current lobe (the peak moves), 0 when it
+    is not a peak (within the band, on the wrong side for its kind, or in
+    the lobe the heave started in).
     """
-    lo = last_t if have_last > 0.0 else k0 * dt
-    hi = (k1 - 1) * dt
-    if hi > event_start and lo < event_stop:
-        return True
-    return t3f == t3f and hi > t3f and lo < t3f + residual_length
+    counted = 0
+    lobe = 0.0
+    if kind > 0 and value - level > band:
+        lobe = 1.0   # a crest above the level
+    elif kind < 0 and value - level < -band:
+        lobe = -1.0  # a trough below it
+    if lobe != 0.0:
+        if lobe != side:
+            counted = 1
+            count += 1.0
+            side = lobe
+            last = value
+        elif count > 0.0 and lobe * value > lobe * last:
+            counted = 2
+            last = value
+    return count, last, side, counted
 
 
 @jit
-def relevant_batch(k0, k1, dt, params, acc):
-    """:func:`relevant` with the window parameters and accumulator arrays."""
-    return relevant(k0, k1, dt, acc[LAST_T], acc[HAVE_LAST], params[EVENT_START],
-                    params[EVENT_STOP], acc[T3F], params[RESIDUAL_LENGTH])
+def count_peak(acc, params, observer, time, value, kind):
+    """Count an extremum of the front (observer 0) or rear (1) heave.
 
+    The paper's peaks are the overshoots of a step response about its final
+    level, so a peak is the extreme of a *lobe* of the heave about the road's
+    final height ``params[LEVEL]``: lobes alternate above and below it; the
+    lobe the heave starts in (at its axle's input) is not a peak; within a
+    lobe the peak is its crest (a maximum above the level) or trough (a
+    minimum below), the furthest out. An extremum that does not cross the
+    level -- a wheel-hop ripple on the body, an impact wiggle before the
+    body reaches the level -- starts no lobe. ``params[BAND]`` (m, >= 0) is
+    a hysteresis: an extremum counts only beyond it.
 
-@jit(inline="always")
-def skip(k, dt, p, acc):
-    """Take output ``k`` (``p``) as the last sample seen without summing."""
-    acc[LAST_T] = k * dt
-    acc[LAST_P] = p
-    acc[HAVE_LAST] = 1.0
-
-
-@jit(inline="always")
-def _pair(t0, p0, t1, p1, w0, w1, half_dt):
-    """One trapezoid of ``p^2`` in the window ``[w0, w1]``: ``(sum, covered
-    time, peak)``; the peak of a pair inside the window is ``|p1|`` (its left
-    end was counted with the pair before, unless the window opens there)."""
-    if w0 <= t0 and t1 <= w1:
-        # A window opening exactly at t0: no earlier pair reaches into it.
-        peak = max(abs(p1), abs(p0)) if t0 == w0 else abs(p1)
-        return half_dt * (p0 * p0 + p1 * p1), t1 - t0, peak
-    return _window_part(t0, p0, t1, p1, w0, w1)
-
-
-@jit(inline="always")
-def _window_run(pvals, lo, hi, k0, dt, w0, w1):
-    """The pairs ``(j-1, j)``, ``lo <= j <= hi``, of consecutive outputs
-    (output ``j`` at ``(k0 + j) dt``) in the window ``[w0, w1]``:
-    ``(sum, covered time, peak)``.
-
-    The pairs wholly inside form one run, summed with four partial sums (a
-    single sum would run at the latency of one add per output); only the
-    two pairs across the window's ends need :func:`_window_part`.
+    Returns True when the front's third peak was set or moved (the caller
+    then records the rear heave at ``time`` in ``acc[X2]``).
     """
-    total, cover, peak = 0.0, 0.0, 0.0
-    if hi < lo:
-        return total, cover, peak
-    t_lo = (k0 + lo - 1) * dt
-    t_hi = (k0 + hi) * dt
-    if t_hi <= w0 or t_lo >= w1:
-        return total, cover, peak  # no pair reaches into the window
-    # ja: first pair whose left end is in (t >= w0); jb: last whose right
-    # end is (t <= w1). Estimated, then settled by the exact comparisons.
-    if t_lo >= w0:
-        ja = lo
-    else:
-        ja = int(min(max(w0 / dt - k0 + 1.0, lo - 1.0), hi + 1.0))
-        while ja > lo and (k0 + ja - 2) * dt >= w0:
-            ja -= 1
-        while ja <= hi and (k0 + ja - 1) * dt < w0:
-            ja += 1
-        ja = max(ja, lo)
-    if t_hi <= w1:
-        jb = hi
-    else:
-        jb = int(min(max(w1 / dt - k0, lo - 1.0), hi + 1.0))
-        while jb < hi and (k0 + jb + 1) * dt <= w1:
-            jb += 1
-        while jb >= lo and (k0 + jb) * dt > w1:
-            jb -= 1
-        jb = min(jb, hi)
-    if ja <= jb:
-        # Indices from max(., 0) are provably non-negative (no wraparound
-        # test in the loop); no view either (a view costs atomic reference
-        # counts on every call).
-        base = max(ja, 0)
-        n_run = max(jb - base, 0)
-        s0, s1, s2, s3 = 0.0, 0.0, 0.0, 0.0
-        m0, m1, m2, m3 = 0.0, 0.0, 0.0, 0.0
-        n4 = n_run // 4
-        for q in range(n4):
-            a = pvals[base + 4 * q]
-            b = pvals[base + 4 * q + 1]
-            c = pvals[base + 4 * q + 2]
-            d = pvals[base + 4 * q + 3]
-            a2, b2, c2, d2 = a * a, b * b, c * c, d * d
-            s0 += a2
-            s1 += b2
-            s2 += c2
-            s3 += d2
-            m0 = a2 if a2 > m0 else m0
-            m1 = b2 if b2 > m1 else m1
-            m2 = c2 if c2 > m2 else m2
-            m3 = d2 if d2 > m3 else m3
-        for i in range(base + 4 * n4, base + n_run):
-            a2 = pvals[i] * pvals[i]
-            s0 += a2
-            m0 = a2 if a2 > m0 else m0
-        first, last = pvals[ja - 1], pvals[jb]
-        inner = (s0 + s1) + (s2 + s3)
-        total = 0.5 * dt * (first * first + last * last + 2.0 * inner)
-        cover = (k0 + jb) * dt - (k0 + ja - 1) * dt
-        peak = max(np.sqrt(max(max(m0, m1), max(m2, m3))), abs(last))
-        if (k0 + ja - 1) * dt == w0:
-            peak = max(peak, abs(first))  # see _pair
-    # The pairs across the ends (one pair if the window lies inside it).
-    for side in range(2):
-        j = ja - 1 if side == 0 else jb + 1
-        if j < lo or j > hi or (side == 1 and j == ja - 1):
-            continue
-        part, part_cover, part_peak = _window_part(
-            (k0 + j - 1) * dt, pvals[j - 1], (k0 + j) * dt, pvals[j], w0, w1)
-        if part_cover > 0.0:
-            total += part
-            cover += part_cover
-            peak = max(peak, part_peak)
-    return total, cover, peak
-
-
-@jit
-def accumulate(k0, count, dt, pvals, event_start, event_stop, residual_length, acc):
-    """Feed outputs ``k0 .. k0+count-1`` (``p = pvals[0 .. count-1]``): the
-    pairs of consecutive samples, from the last one seen, in each window
-    (the event window ``[event_start, event_stop]`` and the residual window
-    of ``residual_length`` from the front's third peak, s)."""
-    t3f = acc[T3F]
-    have_t3f = t3f == t3f
-    ev0, ev1 = event_start, event_stop
-    res0 = t3f
-    res1 = t3f + residual_length
-    if acc[HAVE_LAST] > 0.0:
-        t_prev, p_prev = acc[LAST_T], acc[LAST_P]
-        t, p = k0 * dt, pvals[0]
-        half_dt = 0.5 * dt
-        part, cover, peak = _pair(t_prev, p_prev, t, p, ev0, ev1, half_dt)
-        if cover > 0.0:
-            acc[EV_SUM] += part
-            acc[EV_COVER] += cover
-            acc[EV_PEAK] = max(acc[EV_PEAK], peak)
-        if have_t3f:
-            part, cover, _ = _pair(t_prev, p_prev, t, p, res0, res1, half_dt)
-            acc[RES_SUM] += part
-            acc[RES_COVER] += cover
-    if count > 1:
-        part, cover, peak = _window_run(pvals, 1, count - 1, k0, dt, ev0, ev1)
-        acc[EV_SUM] += part
-        acc[EV_COVER] += cover
-        acc[EV_PEAK] = max(acc[EV_PEAK], peak)
-        if have_t3f:
-            part, cover, _ = _window_run(pvals, 1, count - 1, k0, dt, res0, res1)
-            acc[RES_SUM] += part
-            acc[RES_COVER] += cover
-    skip(k0 + count - 1, dt, pvals[count - 1], acc)
-
-
-@jit
-def feed(k0, count, dt, pvals, params, acc):
-    """:func:`accumulate` where :func:`relevant`, else :func:`skip` to the last."""
-    if relevant_batch(k0, k0 + count, dt, params, acc):
-        accumulate(k0, count, dt, pvals, params[EVENT_START], params[EVENT_STOP],
-                   params[RESIDUAL_LENGTH], acc)
-    else:
-        skip(k0 + count - 1, dt, pvals[count - 1], acc)
-
-
-@jit
-def third_peak(acc, params, observer, time, value):
-    """Count an extremum of the front (observer 0) or rear (1) body heave
-    after its axle's input; returns True when it is the front's third."""
-    if observer == 0 and time >= params[FRONT_INPUT]:
-        acc[N_FRONT] += 1.0
-        if acc[N_FRONT] == 3.0:
+    third = False
+    level = params[LEVEL]
+    band = params[BAND]
+    if observer == OBS_FRONT and time >= params[FRONT_INPUT] and acc[F_REF] == acc[F_REF]:
+        count, last, side, counted = _lobe(acc[N_FRONT], acc[F_LAST], acc[F_SIDE], value,
+                                           kind, level, band)
+        acc[N_FRONT] = count
+        acc[F_LAST] = last
+        acc[F_SIDE] = side
+        if counted > 0 and count == 3.0:
             acc[T3F] = time
             acc[X1] = value
-            return True
-    elif observer == 1 and time >= params[REAR_INPUT]:
-        acc[N_REAR] += 1.0
-        if acc[N_REAR] == 3.0:
+            acc[RES_SUM] = 0.0  # the residual window starts again here
+            third = True
+    elif observer == OBS_REAR and time >= params[REAR_INPUT] and acc[R_REF] == acc[R_REF]:
+        count, last, side, counted = _lobe(acc[N_REAR], acc[R_LAST], acc[R_SIDE], value,
+                                           kind, level, band)
+        acc[N_REAR] = count
+        acc[R_LAST] = last
+        acc[R_SIDE] = side
+        if counted > 0 and count == 3.0:
             acc[T3R] = time
-    return False
+    return third
+
+
+#: What a metrics run needs of an observer over an interval.
+NEVER, LATER, NEEDED = 0, 1, 2
+
+
+@jit(inline="always")
+def observer_needed(acc, params, observer, t0, t1):
+    """Whether a metrics run needs the extrema of ``observer`` over
+    ``[t0, t1]`` (:data:`NEEDED`), will only later (:data:`LATER`) or never
+    again (:data:`NEVER`): a heave until its third peak is final (the fourth
+    lobe has begun), ``d`` inside the event window."""
+    final = 4.0
+    need = NEEDED
+    if observer == OBS_FRONT:
+        if acc[N_FRONT] >= final:
+            need = NEVER
+    elif observer == OBS_REAR:
+        if acc[N_REAR] >= final:
+            need = NEVER
+    elif t0 > params[EVENT_STOP]:
+        need = NEVER
+    elif t1 < params[EVENT_START]:
+        need = LATER
+    return need
+
+
+@jit(inline="always")
+def interval_in_windows(acc, params, t0, t1):
+    """Whether ``[t0, t1]`` touches the event window or the residual window."""
+    t3f = acc[T3F]
+    return (t1 >= params[EVENT_START] and t0 <= params[EVENT_STOP]) or \
+        (t3f == t3f and t1 > t3f and t0 < t3f + params[RESIDUAL_LENGTH])
+
+
+@jit
+def event_extremum(acc, params, time, value):
+    """An extremum of ``d`` at ``time``: the event peak if in its window."""
+    if params[EVENT_START] <= time <= params[EVENT_STOP]:
+        acc[EV_PEAK] = max(acc[EV_PEAK], abs(value))
+
+
+@jit(inline="always")
+def _square_integral(coef, order, square):
+    """Coefficients of ``int_0^tau p(s)^2 ds / tau`` into ``square`` (its
+    ``j``-th entry multiplies ``tau^j``), ``p = sum coef[j] tau^j``."""
+    for k in range(2 * order + 1):
+        acc = 0.0
+        for i in range(max(0, k - order), min(k, order) + 1):
+            acc += coef[i] * coef[k - i]
+        square[k] = acc / (k + 1)
+
+
+@jit
+def interval_integrals(acc, params, t, h, coef, order, square):
+    """Add the interval ``[t, t + h]`` of ``d(t + tau) = sum coef[j] tau^j``
+    to the windows: ``int d^2`` over its parts inside the event window and
+    the residual window (from the front's third peak, once set), and ``|d|``
+    at the event window's ends where they fall inside it.
+
+    ``square`` is scratch of at least ``2 order + 1`` entries.
+    """
+    t1 = t + h
+    ev0 = params[EVENT_START]
+    ev1 = params[EVENT_STOP]
+    t3f = acc[T3F]
+    res1 = t3f + params[RESIDUAL_LENGTH]
+    in_event = t1 > ev0 and t < ev1
+    in_residual = t3f == t3f and t1 > t3f and t < res1
+    if in_event or in_residual:
+        _square_integral(coef, order, square)
+        top = 2 * order
+        if in_event:
+            a = max(t, ev0) - t
+            b = min(t1, ev1) - t
+            acc[EV_SUM] += b * poly_value(square, top, b) - a * poly_value(square, top, a)
+        if in_residual:
+            a = max(t, t3f) - t
+            b = min(t1, res1) - t
+            acc[RES_SUM] += b * poly_value(square, top, b) - a * poly_value(square, top, a)
+    # |d| at the event window's ends (an end on the boundary of two
+    # intervals is seen by both: the same value).
+    if t <= ev0 <= t1:
+        acc[EV_PEAK] = max(acc[EV_PEAK], abs(poly_value(coef, order, ev0 - t)))
+    if t <= ev1 <= t1:
+        acc[EV_PEAK] = max(acc[EV_PEAK], abs(poly_value(coef, order, ev1 - t)))
+
+
+@jit
+def finish(acc, params, height, out):
+    """The metrics of a finished run into ``out`` (columns ``SYNC_HEIGHT ..
+    THIRD_PEAK``); returns the flags of what could not be evaluated.
+
+    ``height`` (m) normalises: sync error ``|x1 - x2| / h``, pitch RMS and
+    peak of ``d / h`` (the pitch over ``h / l``). Undefined metrics are NaN.
+    """
+    flags = 0
+    t_end = acc[T_END]
+    # A window counts as inside the run up to round-off of its end time.
+    slack = 1e-12 * max(abs(t_end), 1.0)
+    for c in range(N_FINISHED):
+        out[c] = np.nan
+    if acc[N_FRONT] >= 3.0:
+        out[THIRD_PEAK] = acc[T3F]
+        out[SYNC_HEIGHT] = abs(acc[X1] - acc[X2]) / height
+        if acc[T3F] + params[RESIDUAL_LENGTH] <= t_end + slack:
+            out[RESIDUAL_RMS] = np.sqrt(max(acc[RES_SUM], 0.0) / params[RESIDUAL_LENGTH]) / height
+        else:
+            flags |= RESIDUAL_PAST_END
+    else:
+        flags |= NO_FRONT_THIRD_PEAK
+    if acc[N_REAR] >= 3.0:
+        if acc[N_FRONT] >= 3.0:
+            out[SYNC_TIME] = acc[T3F] - acc[T3R]
+    else:
+        flags |= NO_REAR_THIRD_PEAK
+    if params[REAR_INPUT] > t_end + slack:
+        flags |= REAR_INPUT_PAST_END
+    if params[EVENT_STOP] <= t_end + slack:
+        length = params[EVENT_STOP] - params[EVENT_START]
+        out[EVENT_RMS] = np.sqrt(max(acc[EV_SUM], 0.0) / length) / height
+        out[EVENT_PEAK] = acc[EV_PEAK] / height
+    else:
+        flags |= EVENT_PAST_END
+    return flags

@@ -19,7 +19,7 @@ Buffer layouts (C-ordered arrays one after the other)::
                      (no, N), offset (nq, nr), q0, qd0 (nq), road_y0,
                      road_slope0 (nr), sch_t, sch_height, sch_jump,
                      sch_slope (ns)
-    metric, float64: params (6), acc (ACC_SIZE), row (2 nq + nr)
+    metric, float64: params (N_PARAMS), acc (ACC_SIZE)
     outputs:         float64 [fail_time, events (3, capacity)];
                      int64 [counts (3), branch_start (ne), event_ids (4, capacity)]
 
@@ -31,7 +31,7 @@ import numpy as np
 from .buffers import cut, cut2, cut3, cut4
 from .integrator import integrate
 from .jit import jit
-from .metrics import ACC_SIZE
+from .metrics import ACC_SIZE, N_PARAMS
 from .regime import cache_views
 
 #: Entries of the integer input header: the dimensions.
@@ -39,7 +39,6 @@ INPUT_HEADER = 6
 _NQ, _NR, _NE, _NB, _NO, _NS = range(INPUT_HEADER)
 #: Leading entries of the outputs before the event buffers.
 OUT_REAL_HEAD, OUT_INT_HEAD = 1, 3
-_N_PARAMS = 6
 
 
 def pack_inputs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
@@ -115,8 +114,8 @@ def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
         As in :func:`integrate`.
     cache_real, cache_int : ndarray
         A regime cache (:func:`halfcar.core.regime.new_cache_buffers`).
-    metric : ndarray, shape (6 + ACC_SIZE + 2 nq + nr,)
-        Metric parameters, accumulator (written when on) and row.
+    metric : ndarray, shape (N_PARAMS + ACC_SIZE,)
+        Metric parameters and accumulator (written when on).
     out_real, out_int : ndarray, shapes (OUT_REAL_HEAD + 3 capacity,),
             (OUT_INT_HEAD + ne + 4 capacity,)
         Written: ``fail_time`` then the float event buffer; ``counts``,
@@ -141,13 +140,12 @@ def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
     branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne]
     at = OUT_INT_HEAD + ne
     event_ids = out_int[at:at + 4 * capacity].reshape((4, capacity))
-    params = metric[0:_N_PARAMS]
-    acc = metric[_N_PARAMS:_N_PARAMS + ACC_SIZE]
-    row = metric[_N_PARAMS + ACC_SIZE:]
+    params = metric[0:N_PARAMS]
+    acc = metric[N_PARAMS:N_PARAMS + ACC_SIZE]
     return integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                      has_guard, br_guard_row, obs_row, obs_value_row, offset,
                      nominal_branch, q0, qd0, road_y0, road_slope0,
                      sch_t, sch_axle, sch_height, sch_jump, sch_slope,
                      dt, n_out, bracket_fraction, max_cluster, cache,
-                     out_state, keep_trajectory, row, params, acc, branch_start,
+                     out_state, keep_trajectory, params, acc, branch_start,
                      events, event_ids, counts, fail_time)

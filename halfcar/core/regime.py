@@ -23,7 +23,7 @@ from .expm import expm
 from .jit import jit
 from . import status as st
 from .series import ROW_STRIDE, row_series, series_order
-from .steps import power_rows, step_powers, used_columns
+from .steps import step_powers, used_columns
 
 #: Longest bracket in output steps: the step-power block of a regime holds
 #: this many outputs.
@@ -31,9 +31,9 @@ MAX_BRACKET_STEPS = 64
 
 # Columns of a slot's ``slot_cols`` row: how many leading entries of ``z``
 # each cached product needs (the rest of its rows are exactly zero).
-COLS_STEPS, COLS_METRIC, COLS_GENERATOR, COLS_MAPS = 0, 1, 2, 3
+COLS_STEPS, COLS_GENERATOR, COLS_MAPS = 0, 1, 2
 #: ``slot_cols[slot, COLS_GUARD0 + g]``: guard ``g``'s rows (value, rate, series).
-COLS_GUARD0 = 4
+COLS_GUARD0 = 3
 # Columns of ``slot_order``: the series order over a bracket, and over at
 # most one output step (the short steps to and from a switch).
 ORDER_BRACKET, ORDER_SHORT = 0, 1
@@ -129,7 +129,7 @@ def spectral_radius(generator, n):
 @jit
 def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
               br_has_guard, br_guard_row, obs_row, obs_value_row,
-              dt, bracket_fraction, metric_row, with_metric, cache):
+              dt, bracket_fraction, cache):
     """Compute everything a regime needs and store it in cache slot ``slot``.
 
     All rows and the generator are in relative coordinates (guard and
@@ -141,15 +141,13 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     spectral radius): no sign change can hide inside it, whatever the
     output step. Where ``dt <= h_max`` the exact maps over one output step
     and over a bracket of ``mb = floor(h_max / dt)`` output steps are
-    cached, with the step powers for the outputs inside a bracket and, if
-    ``with_metric``, the rows giving ``metric_row . z`` at those outputs (a
-    cache serves one metric row, or none); otherwise (``mb = 0``) the
-    integrator takes series steps.
+    cached, with the step powers for the outputs inside a bracket; otherwise
+    (``mb = 0``) the integrator takes series steps.
     Returns a status code.
     """
     (_, _, _, slot_z, slot_phi_dt, slot_phi_br, slot_mb, slot_hmax,
      slot_order, slot_ng, slot_gelem, slot_gtarget, slot_grow, slot_gdrow,
-     slot_gser, slot_vser, slot_steps, slot_metric, slot_cols) = cache
+     slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols) = cache
     nq = minv.shape[0]
     n = 2 * nq
     ne = elem_a.shape[0]
@@ -184,10 +182,6 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
         slot_cols[slot, COLS_STEPS] = used_columns(slot_steps[slot].T, n * (mb - 1))
-        slot_cols[slot, COLS_METRIC] = z_mat.shape[0]
-        if with_metric:
-            power_rows(phi, metric_row, mb - 1, slot_metric[slot])
-            slot_cols[slot, COLS_METRIC] = used_columns(slot_metric[slot].T, mb - 1)
         phi = expm(z_mat * (mb * dt))
         slot_phi_br[slot, :, :] = phi[:n, :]
         slot_cols[slot, COLS_MAPS] = max(used_columns(slot_phi_dt[slot], n),
@@ -212,9 +206,12 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     for i in range(g):
         for col in range(size):
             acc = 0.0
+            big = 0.0
             for j in range(size):
                 acc += slot_grow[slot, i, j] * z_mat[j, col]
+                big += abs(slot_grow[slot, i, j]) * abs(z_mat[j, col])
             slot_gdrow[slot, i, col] = acc
+            slot_gdabs[slot, i, col] = big
         row_series(slot_grow[slot, i], z_mat, order, slot_gser[slot, i])
         # A damper's rate row needs the mechanical state only; an observer's
         # (absolute heave) also the road rates.
@@ -260,11 +257,10 @@ def _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers):
     of :func:`cache_views`, in its order (it checks the totals)."""
     terms = MAX_ORDER + 1
     n_real = (_pad(n_slots * size * size) + 2 * _pad(n_slots * n * size) + _pad(n_slots)
-              + 2 * _pad(n_slots * n_guards * size)
+              + 3 * _pad(n_slots * n_guards * size)
               + _pad(n_slots * n_guards * size * terms)
               + _pad(n_slots * (n_observers + n) * size * terms)
-              + _pad(n_slots * size * n * MAX_BRACKET_STEPS)
-              + _pad(n_slots * size * MAX_BRACKET_STEPS))
+              + _pad(n_slots * size * n * MAX_BRACKET_STEPS))
     n_int = (_pad(CACHE_HEADER) + _pad(n_regimes) + _pad(n_slots) + _pad(1) + _pad(n_slots)
              + _pad(2 * n_slots) + _pad(n_slots) + 2 * _pad(n_slots * n_guards)
              + _pad(n_slots * (COLS_GUARD0 + n_guards)))
@@ -318,13 +314,14 @@ def cache_views(real, ints):
     tuple
         ``(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt,
         slot_phi_br, slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem,
-        slot_gtarget, slot_grow, slot_gdrow, slot_gser, slot_vser,
-        slot_steps, slot_metric, slot_cols)``: ``slot_steps`` the step
-        powers (:mod:`halfcar.core.steps`), ``slot_metric`` the metric's
-        rows at each output of a bracket (:func:`fill_slot`), ``slot_vser``
+        slot_gtarget, slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser,
+        slot_steps, slot_cols)``: ``slot_gdrow`` each guard's rate row
+        ``row Z``, ``slot_gdabs`` the size of its terms ``|row| |Z|``
+        (:mod:`halfcar.core.settle`), ``slot_steps`` the step
+        powers (:mod:`halfcar.core.steps`), ``slot_vser``
         the series rows of each observer's value, then of each mechanical
         state entry (:func:`halfcar.core.series.propagate_series`), ``slot_cols``
-        how many leading columns of each of the two, of the mechanical
+        how many leading columns of the step powers, of the mechanical
         rows of ``slot_z``, of the two maps and of each guard's rows are
         non-zero (``COLS_*``), ``slot_order`` the series orders over a
         bracket and over one output step (``ORDER_*``).
@@ -345,10 +342,10 @@ def cache_views(real, ints):
     slot_hmax, at = cut(real, at, n_slots, _ALIGN)
     slot_grow, at = cut3(real, at, n_slots, n_guards, size, _ALIGN)
     slot_gdrow, at = cut3(real, at, n_slots, n_guards, size, _ALIGN)
+    slot_gdabs, at = cut3(real, at, n_slots, n_guards, size, _ALIGN)
     slot_gser, at = cut4(real, at, n_slots, n_guards, size, terms, _ALIGN)
     slot_vser, at = cut4(real, at, n_slots, n_v, size, terms, _ALIGN)
     slot_steps, at = cut3(real, at, n_slots, size, width, _ALIGN)
-    slot_metric, at = cut3(real, at, n_slots, size, MAX_BRACKET_STEPS, _ALIGN)
     assert at == real.shape[0]
     at = _pad(CACHE_HEADER)
     slot_of, at = cut(ints, at, n_regimes, _ALIGN)
@@ -363,8 +360,7 @@ def cache_views(real, ints):
     assert at == ints.shape[0]
     return (slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
             slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-            slot_grow, slot_gdrow, slot_gser, slot_vser, slot_steps, slot_metric,
-            slot_cols)
+            slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols)
 
 
 @jit

@@ -5,11 +5,15 @@ The API turns each non-zero code into an exception with a message
 """
 
 OK = 0
-#: More switching events in one output step than the cluster limit allows
-#: (grazing or Zeno-like chattering of a switching element).
+#: More switching events without the integrator completing an interval than
+#: the cluster limit allows. Kept for a future element whose force law is
+#: discontinuous (chattering, sliding): every element halfcar has now is
+#: continuous across its branch boundaries, so the settling
+#: (:mod:`halfcar.core.settle`) gives one motion and never ping-pongs.
 EVENT_CLUSTER = 1
-#: Branch selection at a switch did not settle: the flow points out of every
-#: branch of an element (a sliding mode the model does not resolve).
+#: Branch selection did not settle: kept for a future discontinuous element
+#: (a sliding mode); unreachable for the continuous ones
+#: (:func:`halfcar.core.settle.select_branches` always settles).
 BRANCH_UNSETTLED = 2
 #: The switching-event buffer is full (the caller may retry with a larger one).
 EVENT_BUFFER_FULL = 3

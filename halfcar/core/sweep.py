@@ -1,51 +1,53 @@
 """Parallel sweep driver: many designs x many speeds, metrics only.
 
 Each design (one car) runs every one of its speeds on one thread, sharing the
-design's regime cache across speeds; no trajectory is kept: the pitch at
-each output feeds the in-kernel flat-ride metrics, so memory grows with the
-grid, not with the duration. The road schedule is built here per speed
-(rear delayed by l/v).
+design's regime cache across speeds. A metrics run keeps no trajectory and
+needs no output grid: the metrics come from the exact series of each
+interval (:mod:`halfcar.core.metrics`), so memory grows with the grid of
+designs, not with the duration, and nothing depends on an output step. The
+road schedule is built here per speed (rear delayed by l/v).
 """
 
 import numpy as np
 from numba import prange
 
 from .integrator import integrate
-from .metrics import new_metric_acc
 from .jit import jit
+from . import metrics as mt
 from .regime import new_cache
 from .schedule import road_schedule
 
-#: Columns of the sweep's metric output.
-SYNC_HEIGHT, SYNC_TIME, RESIDUAL_RMS, EVENT_RMS, EVENT_PEAK, THIRD_PEAK, SWITCHES = range(7)
-N_METRICS = 7
+#: Columns of the sweep's metric output: those of
+#: :func:`halfcar.core.metrics.finish`, then the number of switches.
+SWITCHES = mt.N_FINISHED
+N_METRICS = mt.N_FINISHED + 1
 _EVENT_RING = 256
 
 
 @jit(parallel=True)
 def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                   br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
-                  nominal_branch, metric_row, wheelbase, speeds, keys, left, right, slope,
-                  road_start, duration, dt, bracket_fraction, max_cluster,
-                  event_window, residual_window, max_slots, out, status):
+                  nominal_branch, wheelbase, speeds, keys, left, right, slope,
+                  road_start, height, level, band, duration, bracket_fraction, max_cluster,
+                  event_window, residual_window, max_slots, out, flags, status):
     """Flat-ride metrics of every design at each of its speeds.
 
     Parameters
     ----------
     minv : ndarray, shape (D, nq, nq)
         Per design: inverse mass matrix.
-    elem_a, elem_b, n_branch, br_f0, br_has_guard, br_guard_row, obs_row, obs_value_row
+    elem_a, elem_b, n_branch, br_f0, br_has_guard, br_guard_row
         Shared element tables (see :func:`halfcar.core.integrator.integrate`).
+    obs_row, obs_value_row : ndarray, shape (3, N)
+        The observers of a metrics run (:mod:`halfcar.core.metrics`).
     br_k, br_c : ndarray, shape (D, ne, B)
         Per design: branch stiffness and damping.
     br_imp : ndarray, shape (D, ne, B, 2)
-        Per design: jump impulse coefficients.
+        Per design: jump damping.
     offset : ndarray, shape (D, nq, nr)
         Per design: road offset ``E``.
     nominal_branch : ndarray of int, shape (ne,)
         Branches at static equilibrium (the initial guess).
-    metric_row : ndarray, shape (D, 2 nq + nr)
-        Per design: the normalised pitch ``pitch / (h / l)`` on ``[q, q', y]``.
     wheelbase : ndarray, shape (D,)
         m.
     speeds : ndarray, shape (D, S)
@@ -54,8 +56,13 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         The road profile (see :func:`road_schedule`).
     road_start : float
         Distance (m) where the road first changes.
-    duration, dt : float
-        Run length and output step (s).
+    height : float
+        The road's reference height (m), for the normalisation.
+    level, band : float
+        The road's final height and the peak count's hysteresis (m)
+        (:func:`halfcar.core.metrics.count_peak`).
+    duration : float
+        Run length (s).
     bracket_fraction : float
     max_cluster : int
     event_window, residual_window : float
@@ -63,9 +70,10 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     max_slots : int
         Regime cache size.
     out : ndarray, shape (D, S, N_METRICS)
-        Written: sync height error (-), sync time error (s), residual pitch
-        RMS, event pitch RMS and peak (-), front third peak time (s),
-        number of switches.
+        Written: the columns of :func:`halfcar.core.metrics.finish`, then
+        the number of switches; NaN where the run failed.
+    flags : ndarray of int, shape (D, S)
+        Written: what could not be evaluated (``halfcar.core.metrics`` flags).
     status : ndarray of int, shape (D, S)
         Written: the integrator's status per run.
     """
@@ -75,13 +83,12 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     nr = elem_b.shape[1]
     ne = elem_a.shape[0]
     n_obs = obs_row.shape[0]
-    n_out = int(np.floor(duration / dt * (1.0 + 1e-12))) + 1
     p = keys.shape[0]
     for d in prange(n_designs):
         # Thread-local copies: views of shared arrays would make both threads
         # update the same reference counts (one cache line between cores).
         t_minv, t_br_k, t_br_c = minv[d].copy(), br_k[d].copy(), br_c[d].copy()
-        t_br_imp, t_offset, t_metric = br_imp[d].copy(), offset[d].copy(), metric_row[d].copy()
+        t_br_imp, t_offset = br_imp[d].copy(), offset[d].copy()
         t_elem_a, t_elem_b, t_n_branch = elem_a.copy(), elem_b.copy(), n_branch.copy()
         t_br_f0, t_has_guard, t_guard_row = br_f0.copy(), br_has_guard.copy(), br_guard_row.copy()
         t_obs_row, t_obs_value_row = obs_row.copy(), obs_value_row.copy()
@@ -100,14 +107,16 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         sch_height = np.empty(2 * p)
         sch_jump = np.empty(2 * p)
         sch_rate = np.empty(2 * p)
-        params = np.zeros(6)
+        params = np.zeros(mt.N_PARAMS)
+        macc = np.zeros(mt.ACC_SIZE)
+        finished = np.zeros(mt.N_FINISHED)
         q0 = np.zeros(nq)
         qd0 = np.zeros(nq)
         branch0 = nominal_branch.copy()
         l = wheelbase[d]
         for j in range(n_speeds):
             v = speeds[d, j]
-            ns = road_schedule(t_keys, t_left, t_right, t_slope, v, l, (n_out - 1) * dt,
+            ns = road_schedule(t_keys, t_left, t_right, t_slope, v, l, duration,
                                init_h, init_r, sch_t, sch_axle, sch_height,
                                sch_jump, sch_rate)
             for i in range(nq):
@@ -115,40 +124,21 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 for m in range(nr):
                     acc += t_offset[i, m] * init_h[m]
                 q0[i] = acc
-            front_start = road_start / v
-            rear_start = (road_start + l) / v
-            params[0] = front_start
-            params[1] = rear_start
-            params[2] = rear_start
-            params[3] = rear_start + event_window
-            params[4] = residual_window
-            params[5] = 1.0
-            macc = new_metric_acc()
+            mt.set_params(params, road_start / v, (road_start + l) / v, event_window,
+                          residual_window, level, band)
+            mt.reset_metric_acc(macc)
+            # No output grid: two outputs, at 0 and at the end.
             code = integrate(
                 t_minv, t_elem_a, t_elem_b, t_n_branch, t_br_k, t_br_c, t_br_f0,
                 t_br_imp, t_has_guard, t_guard_row, t_obs_row, t_obs_value_row,
                 t_offset, branch0, q0, qd0, init_h, init_r, sch_t[:ns],
                 sch_axle[:ns], sch_height[:ns], sch_jump[:ns], sch_rate[:ns],
-                dt, n_out, bracket_fraction, max_cluster, cache, no_trajectory,
-                False, t_metric, params, macc, branch_start,
-                events, event_ids,
-                counts, fail_time)
+                duration, 2, bracket_fraction, max_cluster, cache, no_trajectory,
+                False, params, macc, branch_start, events, event_ids, counts, fail_time)
             status[d, j] = code
-            t_end = (n_out - 1) * dt
-            out[d, j, SYNC_HEIGHT] = abs(macc[1] - macc[2])
-            out[d, j, SYNC_TIME] = macc[0] - macc[3]
-            out[d, j, THIRD_PEAK] = macc[0]
-            # A window is defined only if the record covers it.
-            if macc[0] == macc[0] and macc[0] + residual_window <= t_end * (1 + 1e-12):
-                out[d, j, RESIDUAL_RMS] = np.sqrt(macc[6] / macc[13]) if macc[13] > 0 else np.nan
-            else:
-                out[d, j, RESIDUAL_RMS] = np.nan
-            if rear_start + event_window <= t_end * (1 + 1e-12) and macc[12] > 0:
-                out[d, j, EVENT_RMS] = np.sqrt(macc[4] / macc[12])
-                out[d, j, EVENT_PEAK] = macc[5]
-            else:
-                out[d, j, EVENT_RMS] = np.nan
-                out[d, j, EVENT_PEAK] = np.nan
+            flags[d, j] = mt.finish(macc, params, height, finished)
+            for c in range(mt.N_FINISHED):
+                out[d, j, c] = finished[c]
             out[d, j, SWITCHES] = counts[0]
             if code != 0:
                 for c in range(N_METRICS):

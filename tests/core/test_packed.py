@@ -10,7 +10,7 @@ import numpy as np
 import halfcar as hc
 from halfcar import simulation
 from halfcar.core.integrator import integrate
-from halfcar.core.metrics import ACC_SIZE
+from halfcar.core.metrics import ACC_SIZE, N_PARAMS
 from halfcar.core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs,
                                  unpack_inputs)
 from halfcar.core.regime import (COLS_GUARD0, MAX_BRACKET_STEPS, MAX_ORDER, cache_views,
@@ -57,10 +57,9 @@ def test_cache_buffers_shapes_initial_values_and_disjoint_sections():
     n, size, slots = 2 * nq, 2 * nq + 2 * nr + 1, 6  # 2 x 3 regimes < 32 slots
     shapes = [(6,), (slots,), (1,), (slots, size, size), (slots, n, size), (slots, n, size),
               (slots,), (slots,), (slots, 2), (slots,), (slots, n_guards), (slots, n_guards),
-              (slots, n_guards, size), (slots, n_guards, size),
+              (slots, n_guards, size), (slots, n_guards, size), (slots, n_guards, size),
               (slots, n_guards, size, MAX_ORDER + 1), (slots, n_obs + n, size, MAX_ORDER + 1),
-              (slots, size, n * MAX_BRACKET_STEPS), (slots, size, MAX_BRACKET_STEPS),
-              (slots, COLS_GUARD0 + n_guards)]
+              (slots, size, n * MAX_BRACKET_STEPS), (slots, COLS_GUARD0 + n_guards)]
     assert [v.shape for v in views] == shapes
     assert np.all(views[0] == -1) and np.all(views[1] == -1)  # nothing cached yet
     assert np.all(views[18] == size)
@@ -88,7 +87,7 @@ def test_packed_entry_gives_the_bits_of_the_separate_arrays():
     out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
     real, ints = cache()
     code_a = integrate_packed(*pack_inputs(*arrays), dt, n_out, 1 / 16, 64, real, ints,
-                              state_a, True, np.zeros(6 + ACC_SIZE), out_real, out_int)
+                              state_a, True, np.zeros(N_PARAMS + ACC_SIZE), out_real, out_int)
 
     state_b = np.empty_like(state_a)
     events, event_ids = np.empty((3, capacity)), np.empty((4, capacity), dtype=np.int64)
@@ -96,7 +95,7 @@ def test_packed_entry_gives_the_bits_of_the_separate_arrays():
     branch_start = np.empty(ne, dtype=np.int64)
     real, ints = cache()
     code_b = integrate(*arrays, dt, n_out, 1 / 16, 64, cache_views(real, ints), state_b, True,
-                       np.zeros(6), np.zeros(6), np.zeros(ACC_SIZE), branch_start, events,
+                       np.zeros(N_PARAMS), np.zeros(ACC_SIZE), branch_start, events,
                        event_ids, counts, fail_time)
     assert code_a == code_b == 0
     np.testing.assert_array_equal(state_a, state_b)

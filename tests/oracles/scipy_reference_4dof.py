@@ -51,12 +51,12 @@ compressive.  In contact, ``h_i`` can only reach 0 through ``fk_i`` (at
 
 Road inputs ``y_i(t)`` are piecewise linear in time with possible jumps (a
 repeated breakpoint time; left value first).  A jump ``dy`` of ``y_i`` at
-``tj`` passes an impulse through the tyre damper while the wheel is in contact
-at ``tj-``: ``mu_i (u_i'(tj+) - u_i'(tj-)) = ct_i dy``; no impulse when it is
-airborne or ``ct_i = 0``.  ``x`` and ``u`` are continuous.  As specified, the
-rule is applied for either sign of ``dy`` (a downward jump in contact gives a
-*pulling* impulse although the tyre is otherwise push-only; the brief asks for
-it; it is absent with ``ct_i = 0``).
+``tj`` is a Dirac pulse of ``y_i'``; the tyre damper passes it only where the
+tyre is compressed, and it cannot pull.  So an upward jump passes
+``mu_i (u_i'(tj+) - u_i'(tj-)) = ct_i (max(0, c + dy) - max(0, c))``, with
+``c = P_i / kt_i - e_i(tj-)`` the tyre's compression before the jump (``ct_i
+dy`` in contact; only the overlap for a wheel in the air); a downward jump
+passes nothing.  ``x`` and ``u`` are continuous.
 
 Method
 ------
@@ -331,10 +331,11 @@ def simulate_reference_4dof(m, a1, a2, r, mu, k, c_ext, c_comp, kt, ct,
     branch, contact = [EXTENSION, EXTENSION], [True, True]
     n_regimes = 0
     for b, tb in enumerate(boundaries):
-        for i in range(2):  # jump impulse through the tyre damper
+        for i in range(2):  # jump impulse through the tyre damper (push-only)
             dy = roads[i].jump(tb)
-            if dy != 0.0 and contact[i] and CT[i] > 0:
-                z[6 + i] += CT[i] * dy / mu[i]
+            if dy > 0.0 and CT[i] > 0:
+                compression = s0[i] - (z[2 + i] - roads[i].left_value(tb))
+                z[6 + i] += CT[i] * (max(0.0, compression + dy) - max(0.0, compression)) / mu[i]
         if b == len(boundaries) - 1:
             break  # tb == T
         te = boundaries[b + 1]

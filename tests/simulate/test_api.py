@@ -62,7 +62,8 @@ def test_result_arrays_and_units():
 
 def test_event_cluster_becomes_a_clear_error(monkeypatch):
     monkeypatch.setattr(sim_module, "MAX_CLUSTER", 0)
-    with pytest.raises(hc.SimulationError, match="cluster") as err:
+    # Unreachable for continuous elements; forced here by a zero limit.
+    with pytest.raises(hc.SimulationError, match="without the integrator advancing") as err:
         hc.simulate(coupled_bilinear_car(), hc.Step(0.05), 10.0, 2.0, 1e-3)
     assert err.value.time > 0.0
 

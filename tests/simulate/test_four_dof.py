@@ -106,7 +106,7 @@ def test_sweep_runs_on_the_four_dof_car():
 
     car = car4()
     r = sweep(car, hc.Step(0.03), np.array([20.0, 40.0]) / 3.6, np.array([1.0, 1.3]),
-              duration=5.0, dt=5e-4)
+              duration=5.0)
     from halfcar.sweep import design
 
     d = design(car, 1.3)
