@@ -1,4 +1,4 @@
-"""Benchmark: a speed x stiffness-ratio sweep of 5 s step runs at 1 kHz.
+"""Benchmark: a speed x stiffness-ratio sweep of 5 s step runs (exact metrics).
 
 Designs per second of halfcar's parallel sweep (all cores, in-kernel metrics,
 no trajectory kept) against scipy ``solve_ivp`` (restarted at every switch)
@@ -85,7 +85,7 @@ def main():
     small = max(20, args.grid // 10)
     mem = {f"{dur:g} s": peak_memory(small, dur) for dur in (5.0, 50.0)}
     figures = dict(
-        case="reference sedan, ideal dampers, 5 cm step, 5 s at 1 kHz per design",
+        case="reference sedan, ideal dampers, 5 cm step, 5 s per design (exact metrics, no output grid)",
         grid=[args.grid, args.grid], designs=designs, wall_s=wall,
         designs_per_s=designs / wall, solve_ivp_designs_per_s=ivp_rate,
         ratio=(designs / wall) / ivp_rate, cores=os.cpu_count(),

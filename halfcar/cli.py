@@ -52,7 +52,24 @@ def _prepare(args, spec_of=None):
 
 
 def _fmt(x, spec=".4g"):
-    return "nan" if not math.isfinite(x) else format(x, spec)
+    return "—" if not math.isfinite(x) else format(x, spec)
+
+
+#: The run table's metric columns and their labels, for the notes on NaNs.
+_RUN_COLUMNS = (("event_pitch_peak", "pitch peak"), ("event_pitch_rms", "pitch RMS"),
+                ("residual_pitch_rms", "residual"), ("sync_height_error", "sync |dx|/h"),
+                ("sync_time_error", "sync dt"))
+
+
+def _undefined_notes(name, metrics):
+    """Lines saying why a case's table cells are "—" (one per reason)."""
+    by_reason = {}
+    for key, label in _RUN_COLUMNS:
+        reason = metrics.reason(key)
+        if reason:
+            by_reason.setdefault(reason, []).append(label)
+    return [f"  {name}: — {', '.join(labels)}: {reason}"
+            for reason, labels in by_reason.items()]
 
 
 def cmd_run(args):
@@ -83,6 +100,11 @@ def cmd_run(args):
               f"{m.switches:>8d}")
     print("pitch normalised by h/l; event window after the rear input, residual after "
           "the front's third peak")
+    notes = [line for name, _, _, m in runs for line in _undefined_notes(name, m)]
+    if notes:
+        print("undefined (—):")
+        for line in notes:
+            print(line)
     comforts = [(case, cases[case.name]) for case in scenario.cases
                 if case.seat_position is not None]
     if comforts:
@@ -229,21 +251,34 @@ def cmd_check(args):
                            f"{b.extension_travel:g} m, {b.extension_stiffness:.6g} N/m")
                 print(f"  {axle:<5} bump stop after {b.compression_travel:g} m, "
                       f"{b.stiffness:.6g} N/m; rebound stop {rebound}")
+        wheels = v.has_wheels
+        if wheels:
+            (kf, kr) = v.ride_rates
+            print(f"  ride rates (spring and tyre in series): front {kf:.6g} N/m "
+                  f"({v.front_ride_frequency:.4g} Hz), rear {kr:.6g} N/m "
+                  f"({v.rear_ride_frequency:.4g} Hz)")
+        print("  modes (undamped frequency; damping ratio of the car with its dampers at "
+              "their extension coefficient" + (" and tyres in contact" if wheels else "") + "):")
         for mode in modes:
-            node = "at infinity" if math.isinf(mode.node) else f"{mode.node:.4g} m behind the front axle"
-            print(f"  mode {mode.kind:<6} {mode.frequency:.4g} Hz, node {node}")
-        bounce = [m for m in modes if m.kind == "bounce"]
-        pitch = [m for m in modes if m.kind == "pitch"]
-        print("  Olley's indicators:")
-        print(f"    front/rear frequency ratio {v.front_frequency / v.rear_frequency:.3f} "
+            print(f"    {mode.kind:<16} {mode.frequency:8.4g} Hz, zeta {mode.damping_ratio:.3g}, "
+                  f"node {mode.node_text(v)}")
+        body = v.body_modes
+        bounce = [m for m in body if m.kind == "bounce"]
+        pitch = [m for m in body if m.kind == "pitch"]
+        f_front, f_rear = ((v.front_ride_frequency, v.rear_ride_frequency) if wheels else
+                           (v.front_frequency, v.rear_frequency))
+        rates = "ride " if wheels else ""
+        print("  Olley's indicators" + (" (on the ride rates: springs and tyres in series)"
+                                       if wheels else "") + ":")
+        print(f"    front/rear {rates}frequency ratio {f_front / f_rear:.3f} "
               f"(Olley: about 0.8, front softer)")
         if bounce and pitch:
             print(f"    bounce/pitch frequency ratio {bounce[0].frequency / pitch[0].frequency:.3f} "
                   "(Olley: below 1.2)")
         else:
             print("    bounce/pitch frequency ratio: n/a (no distinct bounce and pitch mode)")
-        high = [m.frequency for m in modes if m.frequency > 1.3]
-        print(f"    frequencies below 1.3 Hz: {'yes' if not high else 'no (' + ', '.join(f'{x:.3g}' for x in high) + ' Hz)'}")
+        high = [m.frequency for m in body if m.frequency > 1.3]
+        print(f"    body frequencies below 1.3 Hz: {'yes' if not high else 'no (' + ', '.join(f'{x:.3g}' for x in high) + ' Hz)'}")
         print(f"    dynamic index near 1: {'yes' if abs(v.dynamic_index - 1) <= 0.1 else 'no'} "
               f"({v.dynamic_index:.3g}; 1 decouples front and rear)")
     return EXIT_OK

@@ -70,7 +70,7 @@ class FlatRideMetrics:
         RMS and peak ``|pitch| / (h / l)`` over ``[tau, tau + event_window]``
         after the rear input (-).
     switches : int
-        Number of switching events (dampers, tyres, bump stops).
+        Number of switching events of the run (dampers, tyres, bump stops).
     reasons : dict of str to str
         Why each NaN metric is undefined (empty when all are defined).
     """
@@ -163,9 +163,8 @@ def flat_ride_metrics(result, residual_window=RESIDUAL_WINDOW, event_window=EVEN
     event_window = check.real("event_window", event_window, "s", gt=0.0)
     peak_band = check.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
     h = result.road.reference_height
-    params, acc, switches = run_metrics(result.vehicle, result.road, result.speed,
-                                        result.duration, residual_window, event_window,
-                                        peak_band * h)
+    params, acc = run_metrics(result.vehicle, result.road, result.speed, result.duration,
+                              residual_window, event_window, peak_band * h)
     finished = np.zeros(kernel.N_FINISHED)
     # A road of zero height leaves the normalised metrics NaN (0 / 0).
     flags = kernel.finish(acc, params, h if h > 0.0 else math.nan, finished)
@@ -179,6 +178,6 @@ def flat_ride_metrics(result, residual_window=RESIDUAL_WINDOW, event_window=EVEN
         residual_pitch_rms=values[kernel.RESIDUAL_RMS],
         event_pitch_rms=values[kernel.EVENT_RMS],
         event_pitch_peak=values[kernel.EVENT_PEAK],
-        switches=switches,
+        switches=len(result.events),
         reasons=_reasons(flags, acc, params, peak_band, h),
     )

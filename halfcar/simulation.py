@@ -162,8 +162,7 @@ def run_metrics(vehicle, road, speed, duration, residual_window, event_window, b
     -------
     params, acc : ndarray
         The metric parameters and accumulator (:mod:`halfcar.core.metrics`).
-    switches : int
-        Switching events over the run.
+        The run stops once every metric is final (``acc[T_END]``).
     """
     asm = _assemble(vehicle)
     sched = _schedule(road, speed, vehicle.wheelbase, duration)
@@ -182,7 +181,7 @@ def run_metrics(vehicle, road, speed, duration, residual_window, event_window, b
                             out_real, out_int)
     if code != st.OK:
         _raise(code, out_real, "metrics")
-    return params.copy(), acc.copy(), int(out_int[0])
+    return params.copy(), acc.copy()
 
 
 def simulate(vehicle, road, speed, duration, dt):

@@ -26,7 +26,7 @@ from .vehicle import Vehicle
 
 #: Names of the sweep metrics, in the kernel's column order.
 METRICS = ("sync_height_error", "sync_time_error", "residual_pitch_rms",
-           "event_pitch_rms", "event_pitch_peak", "third_peak_time", "switches")
+           "event_pitch_rms", "event_pitch_peak", "third_peak_time")
 #: Parameters a sweep's third axis can vary.
 THIRD_AXES = ("dynamic_index", "zeta", "epsilon")
 
@@ -96,7 +96,7 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
 
     Returns
     -------
-    metrics : ndarray, shape (D, S, 7)
+    metrics : ndarray, shape (D, S, 6)
         Columns as :data:`METRICS`; the sync height error is ``|x1 - x2| / h``.
     status : ndarray of int, shape (D, S)
     flags : ndarray of int, shape (D, S)

@@ -2,35 +2,11 @@
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
-
 import numpy as np
 
 from . import _validate as check
+from .modes import Mode, modes
 from .suspension import Suspension
-
-
-class Mode(NamedTuple):
-    """A normal mode of the undamped car.
-
-    Attributes
-    ----------
-    frequency : float
-        Natural frequency (Hz).
-    shape : ndarray, shape (2,)
-        ``[x1, x2]`` amplitudes at the front and rear axle, largest = 1.
-    node : float
-        Oscillation centre, as distance behind the front axle (m); ``inf``
-        for pure bounce. Outside ``[0, l]``: a bounce-like mode.
-    kind : str
-        ``"bounce"`` (node outside the wheelbase), ``"pitch"`` (node between
-        the axles) or ``"corner"`` (node at an axle: DI = 1, one corner moves).
-    """
-
-    frequency: float
-    shape: np.ndarray
-    node: float
-    kind: str
 
 
 def corner_masses(mass, a1, a2):
@@ -184,36 +160,51 @@ class Vehicle:
         return np.diag([self.front.stiffness, self.rear.stiffness])
 
     @property
-    def modes(self):
-        """The two undamped normal modes, slowest first (tuple of :class:`Mode`)."""
-        import scipy.linalg
+    def has_wheels(self):
+        """Whether the car has wheels on tyres (the 4-DOF car)."""
+        return self.front.wheel is not None
 
-        values, vectors = scipy.linalg.eigh(self.stiffness_matrix, self.mass_matrix)
-        modes = []
-        for i in range(2):
-            shape = vectors[:, i] / vectors[np.argmax(np.abs(vectors[:, i])), i]
-            x1, x2 = shape
-            node = math.inf if x1 == x2 else self.wheelbase * x1 / (x1 - x2) + 0.0
-            l = self.wheelbase
-            if min(abs(node), abs(node - l)) <= 1e-9 * l:
-                kind = "corner"  # node at an axle: the other corner alone moves
-            elif 0.0 < node < l:
-                kind = "pitch"
-            else:
-                kind = "bounce"
-            modes.append(Mode(math.sqrt(values[i]) / (2.0 * math.pi), shape,
-                              node, kind))
-        return tuple(modes)
+    @property
+    def ride_rates(self):
+        """Front and rear ride rates (N/m): the spring and the tyre in series,
+        ``k kt / (k + kt)`` (the spring alone without wheels)."""
+        out = []
+        for s in (self.front, self.rear):
+            k = s.stiffness
+            out.append(k if s.wheel is None else
+                       k * s.wheel.tire_stiffness / (k + s.wheel.tire_stiffness))
+        return tuple(out)
+
+    @property
+    def front_ride_frequency(self):
+        """``sqrt(ride rate / m_f) / 2 pi`` (Hz): the front corner on its ride rate."""
+        return math.sqrt(self.ride_rates[0] / self.front_mass) / (2.0 * math.pi)
+
+    @property
+    def rear_ride_frequency(self):
+        """``sqrt(ride rate / m_r) / 2 pi`` (Hz): the rear corner on its ride rate."""
+        return math.sqrt(self.ride_rates[1] / self.rear_mass) / (2.0 * math.pi)
+
+    @property
+    def modes(self):
+        """The normal modes, slowest first (tuple of :class:`Mode`): two of the
+        body, and with wheels a wheel hop per axle (:mod:`halfcar.modes`)."""
+        return modes(self)
+
+    @property
+    def body_modes(self):
+        """The two modes of the body (no wheel hop), slowest first."""
+        return tuple(m for m in self.modes if not m.kind.endswith("wheel hop"))
 
     @property
     def modal_frequencies(self):
-        """Coupled natural frequencies (Hz), ascending, shape (2,)."""
-        return np.array([mode.frequency for mode in self.modes])
+        """Natural frequencies of the body modes (Hz), ascending, shape (2,)."""
+        return np.array([mode.frequency for mode in self.body_modes])
 
     @property
     def nodes(self):
-        """Oscillation centres of the two modes, behind the front axle (m), shape (2,)."""
-        return np.array([mode.node for mode in self.modes])
+        """Oscillation centres of the body modes, behind the front axle (m), shape (2,)."""
+        return np.array([mode.node for mode in self.body_modes])
 
     def replace(self, **changes):
         """A copy with some parameters changed (same keywords as the constructor).

@@ -102,6 +102,36 @@ def test_bad_scenario_exit_2_no_traceback(tmp_path, capsys):
     assert not (tmp_path / "t.h5").exists()
 
 
+def test_dt_not_dividing_the_duration_is_exit_2(tmp_path, capsys):
+    scenario = write(tmp_path, BASE.replace("dt = 0.001", "dt = 0.3"))
+    for command in ("run", "check"):
+        assert cli.main([command, str(scenario)]) == 2
+        err = capsys.readouterr().err
+        assert "run.dt" in err and "does not divide" in err and "run.duration = 2.0 s" in err
+    assert not (tmp_path / "results").exists()
+
+
+def test_undefined_metrics_print_a_dash_and_why(tmp_path, capsys):
+    scenario = write(tmp_path, BASE.replace("duration = 2.0", "duration = 1.5"))
+    assert cli.main(["run", str(scenario), "-o", str(tmp_path / "t.h5")]) == 0
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("base"))
+    assert "—" in row and "nan" not in row
+    assert "no third peak of the front heave before 1.5 s" in out
+    assert "the event window [0.3343, 2.334] s ends after the run (1.5 s)" in out
+
+
+def test_check_prints_wheels_ride_rates_and_four_modes(capsys):
+    assert cli.main(["check", str(ROOT / "scenarios" / "random-road.toml")]) == 0
+    out = capsys.readouterr().out
+    for words in ("ride rates (spring and tyre in series): front 28445.4 N/m (0.9262 Hz)",
+                  "front wheel hop", "rear wheel hop", "zeta",
+                  "Olley's indicators (on the ride rates", "front/rear ride frequency ratio 0.923",
+                  "node at the front axle"):
+        assert words in out, words
+    assert "e+15" not in out and "e-15" not in out
+
+
 def test_check_prints_derived_vehicle(capsys):
     assert cli.main(["check", str(ROOT / "scenarios" / "coupled-dynamic-index.toml")]) == 0
     out = capsys.readouterr().out

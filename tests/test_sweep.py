@@ -33,7 +33,6 @@ def test_sweep_metrics_equal_simulate():
             # most dt^2 max|x2''| / (8 h) ~ (1e-3)^2 (2 pi 1.25)^2 / 8 = 8e-6.
             assert r.metrics["sync_height_error"][0, ik, js] == pytest.approx(
                 m.sync_height_error, abs=1e-5)
-            assert r.metrics["switches"][0, ik, js] == m.switches
 
 
 def test_metrics_do_not_depend_on_duration():

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import scipy.linalg
 import pytest
 
 import halfcar as hc
@@ -144,3 +145,77 @@ def test_bad_suspension(make, words):
         make()
     for word in words:
         assert word in str(err.value)
+
+
+def cg_matrices(m, a1, a2, r2, k, c, wheels=None):
+    """M, K, C in (zc, th[, u1, u2]) from first principles: the body's CG heave
+    and pitch (nose down), corner i at x_i = zc -+ a_i th (the oracle's own)."""
+    arm = np.array([[1.0, -a1], [1.0, a2]])  # rows: x1, x2 in (zc, th)
+    n = 4 if wheels else 2
+    M = np.zeros((n, n))
+    M[0, 0], M[1, 1] = m, m * r2
+    K = np.zeros((n, n))
+    C = np.zeros((n, n))
+    for i in range(2):
+        g = np.zeros(n)  # the corner's deflection x_i - u_i as a row on q
+        g[:2] = arm[i]
+        if wheels:
+            g[2 + i] = -1.0
+        K += k[i] * np.outer(g, g)
+        C += c[i] * np.outer(g, g)
+        if wheels:
+            mu, kt, ct = wheels[i]
+            M[2 + i, 2 + i] = mu
+            K[2 + i, 2 + i] += kt
+            C[2 + i, 2 + i] += ct
+    return M, K, C
+
+
+def test_modes_with_wheels_against_an_eigen_solve():
+    k, c = (30000.0, 36000.0), (2400.0, 2100.0)
+    wheels = ((40.0, 2.0e5, 150.0), (45.0, 2.5e5, 100.0))
+    car = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2,
+                     *(hc.Suspension(k[i], hc.Damper(c[i], c[i] / 3), wheel=hc.Wheel(*wheels[i]))
+                       for i in range(2)), dynamic_index=1.2)
+    r2 = 1.2 * SEDAN_A1 * SEDAN_A2
+    M, K, C = cg_matrices(SEDAN_MASS, SEDAN_A1, SEDAN_A2, r2, k, c, wheels)
+    w2, vec = scipy.linalg.eigh(K, M)
+    modes = car.modes
+    np.testing.assert_allclose([mo.frequency for mo in modes], np.sqrt(w2) / (2 * math.pi),
+                               rtol=1e-12)
+    assert sorted(mo.kind for mo in modes[:2]) == ["bounce", "pitch"]
+    assert [mo.kind for mo in modes[2:]] == ["front wheel hop", "rear wheel hop"]
+    # Nodes: where zc + (p - a1) th = 0 for the body part of each shape.
+    for mo, v in zip(modes, vec.T):
+        assert mo.node == pytest.approx(SEDAN_A1 - v[0] / v[1], rel=1e-10)
+    # Damping: the damped eigenvalues (well separated here: sorted by size).
+    n = 4
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam = np.linalg.eigvals(A)
+    lam = sorted(lam[lam.imag > 0], key=abs)
+    np.testing.assert_allclose([mo.damping_ratio for mo in modes],
+                               [-x.real / abs(x) for x in lam], rtol=1e-9)
+    # Ride rates: springs and tyres in series.
+    for rate, ki, (_, kt, _) in zip(car.ride_rates, k, wheels):
+        assert rate == pytest.approx(ki * kt / (ki + kt), rel=1e-15)
+    assert car.front_ride_frequency == pytest.approx(
+        math.sqrt(car.ride_rates[0] / car.front_mass) / (2 * math.pi), rel=1e-15)
+
+
+def test_pure_bounce_and_pitch_nodes_are_exact():
+    # kf a1 = kr a2: no moment from a bounce, so bounce and pitch are pure.
+    kf = 30000.0
+    kr = kf * SEDAN_A1 / SEDAN_A2
+    car = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2, hc.Suspension(kf, hc.Damper.linear(2000.0)),
+                     hc.Suspension(kr, hc.Damper.linear(2000.0)), dynamic_index=0.9)
+    kinds = {mo.kind: mo for mo in car.modes}
+    assert math.isinf(kinds["bounce"].node)
+    assert kinds["pitch"].node == SEDAN_A1
+    assert kinds["bounce"].node_text(car) == "at infinity (pure bounce)"
+    assert kinds["pitch"].node_text(car) == "at the centre of gravity (pure pitch)"
+
+
+def test_damping_ratios_of_a_decoupled_car_are_the_corners():
+    car = corner_car(front_zeta=0.3, rear_zeta=0.45, compression_ratio=1.0)
+    got = sorted(mo.damping_ratio for mo in car.modes)
+    np.testing.assert_allclose(got, [0.3, 0.45], rtol=1e-12)

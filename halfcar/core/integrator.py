@@ -28,7 +28,7 @@ from . import metrics as mt
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
                      ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
 from .rows import dot_scale, row_dot
-from .series import ROW_STRIDE, propagate_series, series_coefficients
+from .series import ROW_STRIDE, propagate_series, series_coefficients, series_order
 from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
 from .steps import apply_columns, apply_four_columns
 from . import status as st
@@ -113,6 +113,7 @@ SWITCH_ELEMENT, SWITCH_BRANCH, EXTREMUM_OBSERVER, EXTREMUM_KIND = 0, 1, 2, 3
 _BRACKET = 0   # cached map over a whole bracket of output steps
 _ONE_STEP = 1  # cached map over one output step
 _SERIES = 2    # local series (off the grid, or dt longer than a bracket)
+_SUB_STEP = 3  # cached map over a whole sub-step (dt longer than a bracket)
 
 
 
@@ -179,8 +180,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         output time (after any jump); the caller adds back the road, known
         exactly. Otherwise untouched (may have no rows).
     keep_trajectory : bool
-        False for a metrics run: no trajectory, and the event and extremum
-        buffers are rings (the newest entries kept).
+        False for a metrics run: no trajectory, the event and extremum
+        buffers are rings (the newest entries kept), and the run stops once
+        every metric is final (:func:`halfcar.core.metrics.complete`).
     metric_params : ndarray, shape (N_PARAMS,)
         :mod:`halfcar.core.metrics` parameters; ``metric_params[ON] = 0``
         turns the metrics off.
@@ -221,7 +223,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     (slot_of, slot_regime, next_slot_box, slot_z, slot_phi_dt, slot_phi_br,
      slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-     slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols) = cache
+     slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_gram,
+     slot_cols) = cache
     n_slots = slot_regime.shape[0]
 
     # Work arrays.
@@ -385,7 +388,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     slot_of[slot_regime[slot]] = -1
                 status = fill_slot(slot, branch, minv, elem_a, elem_b, offset,
                                    br_k, br_c, br_f0, br_has_guard, guard_rows,
-                                   rate_rows, value_rows, dt, bracket_fraction, cache)
+                                   rate_rows, value_rows, dt, bracket_fraction,
+                                   mt.OBS_DIFFERENCE if metrics_on else -1, cache)
                 if status != st.OK:
                     break
                 slot_of[rid] = slot
@@ -449,10 +453,15 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             _apply_map(slot_phi_dt, slot, z, z1, n, slot_cols[slot, COLS_MAPS])
             order = slot_order[slot, ORDER_BRACKET]
         else:
-            # At most one output step (or a whole sub-step where mb = 0).
+            # At most one output step (or a sub-step where mb = 0).
             order = slot_order[slot, ORDER_SHORT]
-            propagate_series(slot_vser, slot, n_obs, z, h, order, n,
-                             slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
+            if mb == 0 and t_end == t + slot_hmax[slot]:
+                # A whole sub-step (nothing cut it short): its cached map.
+                mode = _SUB_STEP
+                _apply_map(slot_phi_br, slot, z, z1, n, slot_cols[slot, COLS_MAPS])
+            else:
+                propagate_series(slot_vser, slot, n_obs, z, h, order, n,
+                                 slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)
         cached = mode != _SERIES
 
@@ -577,10 +586,28 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         if metrics_on:
             h_run = tau_switch if fired >= 0 else h
             if mt.interval_in_windows(metric_acc, metric_params, t, t + h_run):
-                series_coefficients(slot_vser, slot, mt.OBS_DIFFERENCE, z, order, size,
-                                    vcoef, 0)
-                mt.interval_integrals(metric_acc, metric_params, t, h_run, vcoef, order,
-                                      square)
+                whole = fired < 0 and ((mode == _BRACKET and m_steps == mb)
+                                       or mode == _SUB_STEP)
+                if whole and mt.whole_interval(metric_acc, metric_params, t, t + h):
+                    # The cached Gram matrix: int d^2 = z^T W z (W symmetric:
+                    # the diagonal and twice the upper triangle).
+                    integral = 0.0
+                    for i in range(size):
+                        acc = 0.5 * slot_gram[slot, i, i] * z[i]
+                        for j in range(i + 1, size):
+                            acc += slot_gram[slot, i, j] * z[j]
+                        integral += z[i] * acc
+                    mt.add_whole(metric_acc, metric_params, t, t + h, 2.0 * integral)
+                else:
+                    # The series to the order this interval's length needs
+                    # (an interval ended by a switch is shorter than a bracket).
+                    rho_h = bracket_fraction * 2.0 * np.pi * h_run / slot_hmax[slot]
+                    m_order = min(series_order(rho_h), order)
+                    series_coefficients(slot_vser, slot, mt.OBS_DIFFERENCE, z, m_order, size,
+                                        vcoef, 0)
+                    mt.interval_integrals(metric_acc, metric_params, t, h_run, vcoef, m_order,
+                                          min(series_order(2.0 * rho_h), 2 * m_order),
+                                          square)
 
         # ---- output points inside a bracket, before any switch ----
         k_bracket = k
@@ -674,6 +701,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 g_side[gi] = 1.0 if g1_val[gi] > 0.0 else -1.0
         t = t_end
         events_this_step = 0
+        if ring and metrics_on and mt.complete(metric_acc, metric_params, t):
+            break  # a metrics run is done once nothing can change its metrics
 
     if n_ev < 0:
         n_ev = 0

@@ -30,7 +30,7 @@ EV_SUM, EV_PEAK, RES_SUM = 4, 5, 6       # int d^2 over the event window, peak |
 N_FRONT, N_REAR = 7, 8                   # peaks counted after each input
 F_LAST, F_SIDE, R_LAST, R_SIDE = 9, 10, 11, 12   # current lobe: extreme (m), side (+1 above, -1 below, 0 none)
 F_REF, R_REF = 13, 14                    # heave at each axle's input (NaN until reached)
-T_END = 15                               # time reached (s)
+T_END = 15                               # time reached (s): the run's end, or where every metric was final
 ACC_SIZE = 16
 
 # Layout of the parameters.
@@ -182,6 +182,15 @@ def count_peak(acc, params, observer, time, value, kind):
     return third
 
 
+@jit(inline="always")
+def complete(acc, params, t):
+    """Whether every metric is final at ``t``: both third peaks (a fourth lobe
+    begun at each axle), the event window and the residual window passed.
+    A metrics run stops there: nothing after can change them."""
+    return (acc[N_FRONT] >= 4.0 and acc[N_REAR] >= 4.0 and t >= params[EVENT_STOP]
+            and t >= acc[T3F] + params[RESIDUAL_LENGTH])
+
+
 #: What a metrics run needs of an observer over an interval.
 NEVER, LATER, NEEDED = 0, 1, 2
 
@@ -190,16 +199,20 @@ NEVER, LATER, NEEDED = 0, 1, 2
 def observer_needed(acc, params, observer, t0, t1):
     """Whether a metrics run needs the extrema of ``observer`` over
     ``[t0, t1]`` (:data:`NEEDED`), will only later (:data:`LATER`) or never
-    again (:data:`NEVER`): a heave until its third peak is final (the fourth
-    lobe has begun), ``d`` inside the event window."""
+    again (:data:`NEVER`): a heave from its axle's input until its third
+    peak is final (the fourth lobe has begun), ``d`` inside the event window."""
     final = 4.0
     need = NEEDED
     if observer == OBS_FRONT:
         if acc[N_FRONT] >= final:
             need = NEVER
+        elif t1 < params[FRONT_INPUT]:
+            need = LATER  # extrema before the input are no peaks
     elif observer == OBS_REAR:
         if acc[N_REAR] >= final:
             need = NEVER
+        elif t1 < params[REAR_INPUT]:
+            need = LATER
     elif t0 > params[EVENT_STOP]:
         need = NEVER
     elif t1 < params[EVENT_START]:
@@ -223,24 +236,58 @@ def event_extremum(acc, params, time, value):
 
 
 @jit(inline="always")
-def _square_integral(coef, order, square):
-    """Coefficients of ``int_0^tau p(s)^2 ds / tau`` into ``square`` (its
-    ``j``-th entry multiplies ``tau^j``), ``p = sum coef[j] tau^j``."""
-    for k in range(2 * order + 1):
+def whole_interval(acc, params, t0, t1):
+    """Whether ``[t0, t1]`` lies strictly inside each window it touches (no
+    window end, no window start, within it): then its ``int d^2`` counts
+    whole, from the cached Gram matrix (:func:`add_whole`)."""
+    ev0 = params[EVENT_START]
+    ev1 = params[EVENT_STOP]
+    t3f = acc[T3F]
+    res1 = t3f + params[RESIDUAL_LENGTH]
+    event_ok = t1 < ev0 or t0 > ev1 or (t0 > ev0 and t1 < ev1)
+    residual_ok = t3f != t3f or t1 < t3f or t0 > res1 or (t0 > t3f and t1 < res1)
+    return event_ok and residual_ok
+
+
+@jit(inline="always")
+def add_whole(acc, params, t0, t1, integral):
+    """Add ``integral = int d^2`` over ``[t0, t1]`` (a whole interval, see
+    :func:`whole_interval`) to the windows it lies in."""
+    if t0 > params[EVENT_START] and t1 < params[EVENT_STOP]:
+        acc[EV_SUM] += integral
+    t3f = acc[T3F]
+    if t3f == t3f and t0 > t3f and t1 < t3f + params[RESIDUAL_LENGTH]:
+        acc[RES_SUM] += integral
+
+
+@jit(inline="always")
+def _square_integral(coef, order, top, square):
+    """Coefficients of ``int_0^tau p(s)^2 ds / tau`` to power ``top`` into
+    ``square`` (its ``k``-th entry multiplies ``tau^k``), ``p = sum coef[j]
+    tau^j``: the convolution, each pair once (it is symmetric)."""
+    for k in range(top + 1):
+        lo = max(0, k - order)
+        hi = (k - 1) // 2  # pairs i < k - i
         acc = 0.0
-        for i in range(max(0, k - order), min(k, order) + 1):
+        for i in range(lo, hi + 1):
             acc += coef[i] * coef[k - i]
+        acc *= 2.0
+        if k % 2 == 0 and k // 2 <= order:
+            acc += coef[k // 2] * coef[k // 2]
         square[k] = acc / (k + 1)
 
 
 @jit
-def interval_integrals(acc, params, t, h, coef, order, square):
+def interval_integrals(acc, params, t, h, coef, order, top, square):
     """Add the interval ``[t, t + h]`` of ``d(t + tau) = sum coef[j] tau^j``
     to the windows: ``int d^2`` over its parts inside the event window and
     the residual window (from the front's third peak, once set), and ``|d|``
     at the event window's ends where they fall inside it.
 
-    ``square`` is scratch of at least ``2 order + 1`` entries.
+    The square is kept to power ``top``: its coefficients fall off as those
+    of ``d`` at twice the rate, so the caller gives the series order of
+    twice the interval's spectral length (at most ``2 order``). ``square``
+    is scratch of at least ``top + 1`` entries.
     """
     t1 = t + h
     ev0 = params[EVENT_START]
@@ -250,16 +297,22 @@ def interval_integrals(acc, params, t, h, coef, order, square):
     in_event = t1 > ev0 and t < ev1
     in_residual = t3f == t3f and t1 > t3f and t < res1
     if in_event or in_residual:
-        _square_integral(coef, order, square)
-        top = 2 * order
+        _square_integral(coef, order, top, square)
+        # F(tau) = tau sum square[k] tau^k; the ends of both windows are
+        # mostly the interval's own ends: F(0) = 0, and F(h) once.
+        f_end = h * poly_value(square, top, h)
         if in_event:
             a = max(t, ev0) - t
             b = min(t1, ev1) - t
-            acc[EV_SUM] += b * poly_value(square, top, b) - a * poly_value(square, top, a)
+            fb = f_end if b == h else b * poly_value(square, top, b)
+            fa = 0.0 if a == 0.0 else a * poly_value(square, top, a)
+            acc[EV_SUM] += fb - fa
         if in_residual:
             a = max(t, t3f) - t
             b = min(t1, res1) - t
-            acc[RES_SUM] += b * poly_value(square, top, b) - a * poly_value(square, top, a)
+            fb = f_end if b == h else b * poly_value(square, top, b)
+            fa = 0.0 if a == 0.0 else a * poly_value(square, top, a)
+            acc[RES_SUM] += fb - fa
     # |d| at the event window's ends (an end on the boundary of two
     # intervals is seen by both: the same value).
     if t <= ev0 <= t1:

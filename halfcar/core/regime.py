@@ -129,7 +129,7 @@ def spectral_radius(generator, n):
 @jit
 def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
               br_has_guard, br_guard_row, obs_row, obs_value_row,
-              dt, bracket_fraction, cache):
+              dt, bracket_fraction, gram_observer, cache):
     """Compute everything a regime needs and store it in cache slot ``slot``.
 
     All rows and the generator are in relative coordinates (guard and
@@ -142,12 +142,20 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     output step. Where ``dt <= h_max`` the exact maps over one output step
     and over a bracket of ``mb = floor(h_max / dt)`` output steps are
     cached, with the step powers for the outputs inside a bracket; otherwise
-    (``mb = 0``) the integrator takes series steps.
+    (``mb = 0``) the map over a whole sub-step ``h_max`` is, for the
+    sub-steps that no output or breakpoint cuts short (the others take
+    series steps).
+
+    With ``gram_observer >= 0`` the Gram matrix of that observer's value
+    over a whole bracket (or sub-step) of length ``L`` is cached too:
+    ``W = S^T H S``, ``S`` its series rows, ``H_ij = L^(i+j+1) / (i+j+1)``,
+    so that ``int_0^L v(tau)^2 dtau = z^T W z`` (the metrics' window
+    integrals over a whole interval, :mod:`halfcar.core.metrics`).
     Returns a status code.
     """
     (_, _, _, slot_z, slot_phi_dt, slot_phi_br, slot_mb, slot_hmax,
      slot_order, slot_ng, slot_gelem, slot_gtarget, slot_grow, slot_gdrow,
-     slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols) = cache
+     slot_gdabs, slot_gser, slot_vser, slot_steps, slot_gram, slot_cols) = cache
     nq = minv.shape[0]
     n = 2 * nq
     ne = elem_a.shape[0]
@@ -186,6 +194,11 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         slot_phi_br[slot, :, :] = phi[:n, :]
         slot_cols[slot, COLS_MAPS] = max(used_columns(slot_phi_dt[slot], n),
                                          used_columns(slot_phi_br[slot], n))
+    elif h_max < np.inf:
+        # No grid inside a sub-step: the map over a whole one.
+        phi = expm(z_mat * h_max)
+        slot_phi_br[slot, :, :] = phi[:n, :]
+        slot_cols[slot, COLS_MAPS] = used_columns(slot_phi_br[slot], n)
     # Active guards: the branch boundaries of every element, then observers.
     g = 0
     for e in range(ne):
@@ -227,7 +240,38 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
         unit[:] = 0.0
         unit[i] = 1.0
         row_series(unit, z_mat, order, slot_vser[slot, n_obs + i])
+    length = mb * dt if mb > 0 else h_max
+    if gram_observer >= 0 and length < np.inf:
+        gram(slot_vser, slot, gram_observer, order, length, slot_gram[slot])
     return st.OK
+
+
+@jit
+def gram(rows, slot, row, order, length, out):
+    """``out = S^T H S`` for the series rows ``S = rows[slot, row]`` (by
+    column, as :func:`halfcar.core.series.row_series` stores them) and
+    ``H_ij = L^(i+j+1) / (i+j+1)``: ``z^T out z`` is the integral of the
+    row's value squared over ``[0, L]`` from state ``z``."""
+    size = out.shape[0]
+    terms = order + 1
+    powers = np.empty(2 * terms)
+    p = length
+    for k in range(2 * terms):
+        powers[k] = p / (k + 1)
+        p *= length
+    product = np.empty((size, terms))  # S H
+    for c in range(size):
+        for j in range(terms):
+            acc = 0.0
+            for i in range(terms):
+                acc += rows[slot, row, c, i] * powers[i + j]
+            product[c, j] = acc
+    for c in range(size):
+        for d in range(size):
+            acc = 0.0
+            for j in range(terms):
+                acc += product[c, j] * rows[slot, row, d, j]
+            out[c, d] = acc
 
 
 #: Longest local series a cache slot holds (the bracket keeps it near 20).
@@ -260,7 +304,8 @@ def _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers):
               + 3 * _pad(n_slots * n_guards * size)
               + _pad(n_slots * n_guards * size * terms)
               + _pad(n_slots * (n_observers + n) * size * terms)
-              + _pad(n_slots * size * n * MAX_BRACKET_STEPS))
+              + _pad(n_slots * size * n * MAX_BRACKET_STEPS)
+              + _pad(n_slots * size * size))
     n_int = (_pad(CACHE_HEADER) + _pad(n_regimes) + _pad(n_slots) + _pad(1) + _pad(n_slots)
              + _pad(2 * n_slots) + _pad(n_slots) + 2 * _pad(n_slots * n_guards)
              + _pad(n_slots * (COLS_GUARD0 + n_guards)))
@@ -301,7 +346,7 @@ def new_cache_buffers(n_branch, n_coordinates, n_road, n_guards, n_observers, ma
     cache = cache_views(real, ints)
     cache[0][:] = -1      # slot_of: no regime cached
     cache[1][:] = -1      # slot_regime: no slot used
-    cache[18][:, :] = size  # slot_cols: every column until filled
+    cache[19][:, :] = size  # slot_cols: every column until filled
     return real, ints
 
 
@@ -315,7 +360,8 @@ def cache_views(real, ints):
         ``(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt,
         slot_phi_br, slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem,
         slot_gtarget, slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser,
-        slot_steps, slot_cols)``: ``slot_gdrow`` each guard's rate row
+        slot_steps, slot_gram, slot_cols)``: ``slot_gram`` the Gram matrix of
+        :func:`fill_slot`, ``slot_gdrow`` each guard's rate row
         ``row Z``, ``slot_gdabs`` the size of its terms ``|row| |Z|``
         (:mod:`halfcar.core.settle`), ``slot_steps`` the step
         powers (:mod:`halfcar.core.steps`), ``slot_vser``
@@ -346,6 +392,7 @@ def cache_views(real, ints):
     slot_gser, at = cut4(real, at, n_slots, n_guards, size, terms, _ALIGN)
     slot_vser, at = cut4(real, at, n_slots, n_v, size, terms, _ALIGN)
     slot_steps, at = cut3(real, at, n_slots, size, width, _ALIGN)
+    slot_gram, at = cut3(real, at, n_slots, size, size, _ALIGN)
     assert at == real.shape[0]
     at = _pad(CACHE_HEADER)
     slot_of, at = cut(ints, at, n_regimes, _ALIGN)
@@ -360,7 +407,8 @@ def cache_views(real, ints):
     assert at == ints.shape[0]
     return (slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
             slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-            slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_cols)
+            slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_gram,
+            slot_cols)
 
 
 @jit

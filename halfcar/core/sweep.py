@@ -17,10 +17,8 @@ from . import metrics as mt
 from .regime import new_cache
 from .schedule import road_schedule
 
-#: Columns of the sweep's metric output: those of
-#: :func:`halfcar.core.metrics.finish`, then the number of switches.
-SWITCHES = mt.N_FINISHED
-N_METRICS = mt.N_FINISHED + 1
+#: Columns of the sweep's metric output: those of :func:`halfcar.core.metrics.finish`.
+N_METRICS = mt.N_FINISHED
 _EVENT_RING = 256
 
 
@@ -70,8 +68,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     max_slots : int
         Regime cache size.
     out : ndarray, shape (D, S, N_METRICS)
-        Written: the columns of :func:`halfcar.core.metrics.finish`, then
-        the number of switches; NaN where the run failed.
+        Written: the columns of :func:`halfcar.core.metrics.finish`; NaN
+        where the run failed.
     flags : ndarray of int, shape (D, S)
         Written: what could not be evaluated (``halfcar.core.metrics`` flags).
     status : ndarray of int, shape (D, S)
@@ -139,7 +137,6 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             flags[d, j] = mt.finish(macc, params, height, finished)
             for c in range(mt.N_FINISHED):
                 out[d, j, c] = finished[c]
-            out[d, j, SWITCHES] = counts[0]
             if code != 0:
                 for c in range(N_METRICS):
                     out[d, j, c] = np.nan

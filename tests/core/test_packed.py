@@ -59,10 +59,11 @@ def test_cache_buffers_shapes_initial_values_and_disjoint_sections():
               (slots,), (slots,), (slots, 2), (slots,), (slots, n_guards), (slots, n_guards),
               (slots, n_guards, size), (slots, n_guards, size), (slots, n_guards, size),
               (slots, n_guards, size, MAX_ORDER + 1), (slots, n_obs + n, size, MAX_ORDER + 1),
-              (slots, size, n * MAX_BRACKET_STEPS), (slots, COLS_GUARD0 + n_guards)]
+              (slots, size, n * MAX_BRACKET_STEPS), (slots, size, size),
+              (slots, COLS_GUARD0 + n_guards)]
     assert [v.shape for v in views] == shapes
     assert np.all(views[0] == -1) and np.all(views[1] == -1)  # nothing cached yet
-    assert np.all(views[18] == size)
+    assert np.all(views[19] == size)
     # Every section is its own memory: writing a distinct value into each
     # leaves all the others as written.
     for i, v in enumerate(views):

@@ -46,6 +46,8 @@ that it cannot fire again at the restart). After a road breakpoint the
 regimes are chosen from the signs of those boundary functions, then, where
 one is negligible, of its rate from the equations of motion; where that is
 negligible too the regime is kept (the motion is the same either way).
+Steps are at most 1/20 rad of the fastest motion, so that an excursion
+across a boundary lasts several steps and the event test at step ends sees it.
 """
 
 from dataclasses import dataclass
@@ -379,8 +381,13 @@ def simulate_oracle(m, a1, a2, r2, front, rear, distance, height, speed, t_eval,
             if restarts > max_restarts:
                 raise RuntimeError(f"more than {max_restarts} regimes at t = {t0}")
             events, tags = make_events(tb, ya, s, regime)
+            # solve_ivp tests event functions only at the ends of its steps: a
+            # short excursion (a tyre leaving the road for a millisecond) inside
+            # one step would go unseen. Steps of at most 1/20 rad of the fastest
+            # motion keep such excursions several steps long.
             sol = solve_ivp(rhs_factory(tb, ya, s, regime), (t0, te), state, method="DOP853",
-                            rtol=rtol, atol=atol * scale_l, dense_output=True, events=events)
+                            rtol=rtol, atol=atol * scale_l, dense_output=True, events=events,
+                            max_step=0.05 / omega)
             if sol.status < 0:
                 raise RuntimeError(f"solve_ivp failed at t = {t0}: {sol.message}")
             t1 = float(sol.t[-1])

@@ -18,6 +18,9 @@ from ..conftest import coupled_bilinear_car
     (dict(dt=0.0), ["dt", "> 0"]),
     (dict(dt=2.0, duration=1.0), ["dt = 2.0 s", "<= duration", "1.0 s"]),
     (dict(dt=float("nan")), ["dt", "nan"]),
+    # The grid must end at the run's end: never a silent early stop.
+    (dict(dt=0.3, duration=5.0), ["dt = 0.3 s", "does not divide", "duration = 5.0 s",
+                                  "0.294117647059 s (17 steps)", "0.3125 s (16 steps)"]),
     (dict(road=0.05), ["road", "Road"]),
     (dict(vehicle="car"), ["vehicle", "Vehicle"]),
 ])
