@@ -3,12 +3,21 @@ its unit and what is allowed. Every public constructor goes through these."""
 
 import math
 import numbers
+import re
 
 import numpy as np
 
 
+def plain(value):
+    """A value as a user wrote it: numbers plainly (``1.0``, not
+    ``np.float64(1.0)``), anything else by its repr."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
+
+
 def _show(value, unit):
-    return f"{value!r} {unit}".rstrip()
+    return f"{plain(value)} {unit}".rstrip()
 
 
 def real(name, value, unit, *, gt=None, ge=None, lt=None, le=None):
@@ -44,7 +53,7 @@ def real(name, value, unit, *, gt=None, ge=None, lt=None, le=None):
         allowed += f" ({unit})"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(
-            f"{name} = {value!r}: must be {allowed}, got a {type(value).__name__}")
+            f"{name} = {plain(value)}: must be {allowed}, got a {type(value).__name__}")
     x = float(value)
     if not math.isfinite(x):
         raise ValueError(f"{name} = {_show(x, unit)}: must be {allowed}")
@@ -58,10 +67,10 @@ def real(name, value, unit, *, gt=None, ge=None, lt=None, le=None):
 def integer(name, value, *, ge=None):
     """Return ``value`` as an int after checking its type and lower bound."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} = {value!r}: must be an integer"
+        raise ValueError(f"{name} = {plain(value)}: must be an integer"
                          + (f" >= {ge}" if ge is not None else ""))
     if ge is not None and value < ge:
-        raise ValueError(f"{name} = {value!r}: must be an integer >= {ge}")
+        raise ValueError(f"{name} = {plain(value)}: must be an integer >= {ge}")
     return int(value)
 
 
@@ -85,9 +94,13 @@ def real_array(name, value, unit):
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         i = int(bad[0])
-        raise ValueError(f"{name}[{i}] = {arr[i]!r} {unit}: must be finite")
+        raise ValueError(f"{name}[{i}] = {plain(arr[i])} {unit}: must be finite")
     arr.setflags(write=False)
     return arr
+
+
+#: Most output steps of one run (far above any memory; guards the arithmetic).
+MAX_STEPS = 1e12
 
 
 def grid_steps(duration, dt, where=""):
@@ -101,12 +114,39 @@ def grid_steps(duration, dt, where=""):
         Naming both, with the nearest steps that do divide the duration.
     """
     ratio = duration / dt
+    if not ratio <= MAX_STEPS:
+        raise ValueError(
+            f"{where}duration = {plain(duration)} s / {where}dt = {plain(dt)} s is "
+            f"{ratio:.3g} output steps: more than {MAX_STEPS:.0e}, which no run could hold; "
+            "use a larger dt or a shorter duration")
     steps = round(ratio)
     if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
         below, above = max(math.floor(ratio), 1), math.ceil(ratio)
         raise ValueError(
-            f"{where}dt = {dt!r} s does not divide {where}duration = {duration!r} s "
+            f"{where}dt = {plain(dt)} s does not divide {where}duration = {plain(duration)} s "
             f"({ratio:.6g} steps): the output grid must end at the run's end; use "
             f"dt = duration / N, e.g. {duration / above:.12g} s ({above} steps) or "
             f"{duration / below:.12g} s ({below} steps)")
     return steps
+
+
+#: What a name may be: it becomes a file, a folder or an HDF5 group name.
+NAME_RULE = ("letters, digits, '-', '_' and '.', 1 to 64 of them, not starting with "
+             "'.' or '-'")
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
+
+
+def name(key, value, what="a name"):
+    """A plain name (:data:`NAME_RULE`), never a path: returned as given.
+
+    Raises
+    ------
+    ValueError
+        Naming ``key`` and the rule.
+    """
+    if not isinstance(value, str):
+        raise ValueError(f"{key} = {plain(value)}: must be a string ({what}), got a "
+                         f"{type(value).__name__}")
+    if not _NAME.fullmatch(value):
+        raise ValueError(f"{key} = {value!r}: not a plain name ({what}): allowed {NAME_RULE}")
+    return value

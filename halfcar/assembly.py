@@ -244,10 +244,7 @@ def assemble(vehicle):
     from .wheel import STANDARD_GRAVITY
 
     wheels = (vehicle.front.wheel, vehicle.rear.wheel)
-    if (wheels[0] is None) != (wheels[1] is None):
-        raise ValueError("Vehicle: give a Wheel on both suspensions (the 4-DOF car) "
-                         "or on neither (the 2-DOF car)")
-    four = wheels[0] is not None
+    four = wheels[0] is not None  # a Vehicle has wheels on both axles or neither
     nq = 4 if four else 2
     size = 2 * nq + 2 * N_ROAD + 1
     mass = np.zeros((nq, nq))

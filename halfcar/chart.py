@@ -17,7 +17,7 @@ def _zeta(zeta):
     z = np.asarray(zeta, dtype=float)
     if np.any(~np.isfinite(z)) or np.any((z <= 0.0) | (z >= 1.0)):
         bad = z[~((z > 0.0) & (z < 1.0))].flat[0]
-        raise ValueError(f"zeta = {bad!r}: the chart needs an underdamped "
+        raise ValueError(f"zeta = {float(bad)!r}: the chart needs an underdamped "
                          "front, 0 < zeta < 1 (no peaks otherwise)")
     return z
 
@@ -26,7 +26,7 @@ def _positive(name, value, unit):
     x = np.asarray(value, dtype=float)
     if np.any(~np.isfinite(x)) or np.any(x <= 0.0):
         bad = x[~(np.isfinite(x) & (x > 0.0))].flat[0]
-        raise ValueError(f"{name} = {bad!r} {unit}: must be a finite number > 0 ({unit})")
+        raise ValueError(f"{name} = {float(bad)!r} {unit}: must be a finite number > 0 ({unit})")
     return x
 
 

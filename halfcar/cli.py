@@ -1,23 +1,44 @@
-"""The ``halfcar`` command: run, check and plot scenario files.
+"""The ``halfcar`` command: run, check, sweep, chart, drive and plot.
 
-Exit codes: 0 success, 2 bad input (scenario, options, files), 1 anything
-else (the integrator stopped, an unexpected error).
+Exit codes: 0 success; 2 a problem with what was given (a scenario key:
+``FILE: key.path: what is wrong (got VALUE UNIT, allowed ...)``; an option;
+an output path or the environment: the path and the OS reason); 1 only for a
+bug in halfcar ("internal error", with a hint to report it); 130 and 143
+after SIGINT and SIGTERM (temporaries removed, one line printed). A closed
+output pipe (``halfcar check X | head``) ends quietly.
+
+Every command validates all it needs first (:func:`halfcar.preflight.prepare`,
+which ``check`` runs too), then computes, then writes its result set aside
+and publishes it whole (:mod:`halfcar.publish`).
 """
 
 import argparse
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 
 from .errors import SimulationError
-from .scenario import ScenarioError, load_scenario
+from .preflight import DEFAULT_MAX_GB, prepare
+from .publish import OutputError, ResultSet
+from .scenario import ScenarioError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143
 
 
 class _BadInput(Exception):
     """A problem with what the user gave: printed without a traceback, exit 2."""
+
+
+class _Signalled(BaseException):
+    """SIGINT or SIGTERM arrived (a BaseException: no ``except Exception``
+    swallows it, and every ``with`` block on the way cleans up)."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,28 +48,13 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(EXIT_BAD_INPUT)
 
 
-def _results_paths(scenario, output):
-    h5 = Path(output) if output else Path("results") / f"{scenario.name}.h5"
-    return h5, h5.with_suffix("")
-
-
-def _prepare(args, spec_of=None):
-    """Load the scenario (and its table via ``spec_of``) and refuse to
-    clobber its results file without --force: ``(scenario, spec, h5, folder)``."""
-    scenario = _load(args.scenario)
-    if not scenario.cases:
-        raise _BadInput(f"{scenario.path}: vehicle: missing (required; a scenario with only "
-                        "a [chart] table is for halfcar chart)")
-    spec = None
-    if spec_of is not None:
-        try:
-            spec = spec_of(scenario)
-        except ScenarioError as err:
-            raise _BadInput(str(err)) from None
-    h5, figures = _results_paths(scenario, args.output)
-    if h5.exists() and not args.force:
-        raise _BadInput(f"{h5}: exists (use --force to replace it)")
-    return scenario, spec, h5, figures
+def _plan(args, command):
+    try:
+        return prepare(getattr(args, "scenario", None), command,
+                       output=getattr(args, "output", None), force=getattr(args, "force", False),
+                       max_gb=getattr(args, "max_gb", DEFAULT_MAX_GB))
+    except (ScenarioError, OutputError, ValueError) as err:
+        raise _BadInput(str(err)) from None
 
 
 def _fmt(x, spec=".4g"):
@@ -72,13 +78,22 @@ def _undefined_notes(name, metrics):
             for reason, labels in by_reason.items()]
 
 
+def _published(out, plan):
+    out.publish()
+    lines = [f"wrote {plan.results}"] if plan.results else []
+    if plan.figures is not None:
+        lines += [f"wrote {plan.figures / p.name}" for p in sorted(plan.figures.iterdir())]
+    return lines
+
+
 def cmd_run(args):
     from .metrics import flat_ride_metrics
     from .plots import scenario_figures
     from .results import write_results
     from .simulation import simulate
 
-    scenario, _, h5, figures = _prepare(args)
+    plan = _plan(args, "run")
+    scenario = plan.scenario
     runs, cases, metrics = [], {}, {}
     for case in scenario.cases:
         res = simulate(case.vehicle, case.road, case.speed, case.duration, case.dt)
@@ -86,8 +101,16 @@ def cmd_run(args):
         runs.append((case.name, res, case.parameters, m))
         cases[case.name] = res
         metrics[case.name] = m
-    write_results(h5, scenario.text, scenario.name, runs, force=args.force)
-    paths = scenario_figures(figures, cases, metrics, title=scenario.name)
+    comforts = []
+    if any(case.seat_position is not None for case in scenario.cases):
+        from .comfort import comfort
+
+        comforts = [(case, comfort(cases[case.name], case.seat_position))
+                    for case in scenario.cases if case.seat_position is not None]
+    with ResultSet(plan.results, plan.figures, args.force) as out:
+        write_results(out.file, scenario.text, scenario.name, runs, force=True)
+        scenario_figures(out.figures, cases, metrics, title=scenario.name)
+        written = _published(out, plan)
     print(f"{scenario.name}: {scenario.description}".rstrip(": "))
     header = (f"{'case':<18} {'k2/k1':>7} {'pitch peak':>10} {'pitch RMS':>10} "
               f"{'residual':>10} {'sync |dx|/h':>11} {'sync dt (s)':>11} {'switches':>8}")
@@ -105,21 +128,15 @@ def cmd_run(args):
         print("undefined (—):")
         for line in notes:
             print(line)
-    comforts = [(case, cases[case.name]) for case in scenario.cases
-                if case.seat_position is not None]
     if comforts:
-        from .comfort import comfort
-
         print(f"\n{'case':<18} {'seat (m)':>8} {'a_w Wk':>9} {'VDV':>9} {'pitch We':>9}  "
               "ISO 2631-1 Annex C")
-        for case, res in comforts:
-            c = comfort(res, case.seat_position)
+        for case, c in comforts:
             print(f"{case.name:<18} {c.seat_position:>8.3f} {c.vertical_rms:>9.4f} "
                   f"{c.vertical_vdv:>9.4f} {c.pitch_rms:>9.4f}  {c.band}")
         print("a_w in m/s^2 (Wk, vertical at the seat), VDV in m/s^1.75, pitch in rad/s^2 (We)")
-    print(f"wrote {h5}")
-    for p in paths:
-        print(f"wrote {p}")
+    for line in written:
+        print(line)
     return EXIT_OK
 
 
@@ -127,52 +144,48 @@ def cmd_sweep(args):
     from .check import check_chart, check_table
     from .plots import sweep_figures
     from .results import write_sweep
-    from .scenario import sweep_spec
     from .sweep import sweep
 
-    scenario, spec, h5, figures = _prepare(args, sweep_spec)
+    plan = _plan(args, "sweep")
+    scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
     result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
                    third=spec.third, duration=case.duration,
                    event_window=case.event_window, residual_window=case.residual_window,
                    peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio)
     check = check_chart(result)
-    write_sweep(h5, scenario.text, scenario.name, result, check, force=args.force)
-    paths = sweep_figures(figures, result, check, title=scenario.name)
+    with ResultSet(plan.results, plan.figures, args.force) as out:
+        write_sweep(out.file, scenario.text, scenario.name, result, check, force=True)
+        sweep_figures(out.figures, result, check, title=scenario.name)
+        written = _published(out, plan)
     print(f"{scenario.name}: {result.designs} designs in {result.seconds:.2f} s "
           f"({result.designs / result.seconds:.0f} designs/s), case {case.name}")
     for a in range(result.third_values.size):
         print(check_table(check, a))
         print()
-    print(f"wrote {h5}")
-    for p in paths:
-        print(f"wrote {p}")
+    for line in written:
+        print(line)
     return EXIT_OK
 
 
 def cmd_chart(args):
     from .chart import stiffness_ratio
     from .plots import chart_figures
-    from .scenario import Scenario, chart_spec
 
-    if args.scenario:
-        scenario = _load(args.scenario)
-    else:
-        scenario = Scenario("paper-charts", "", Path("(defaults)"), "", (), None, {}, {})
-    try:
-        spec = chart_spec(scenario)
-    except ScenarioError as err:
-        raise _BadInput(str(err)) from None
-    folder = Path(args.output) if args.output else Path("results") / scenario.name
+    plan = _plan(args, "chart")
+    spec = plan.chart
     note = (f"f1 = {spec.f1:g} Hz from the reference sedan (an assumption: the paper's "
-            "vehicle table did not survive); DESIGN.md §3")
+            "vehicle table did not survive)")
     tau = spec.wheelbase / spec.example_speed
     k = float(stiffness_ratio(tau, spec.example_epsilon, spec.zetas[0], spec.f1))
+    with ResultSet(None, plan.figures, args.force) as out:
+        chart_figures(out.figures, spec, note)
+        written = _published(out, plan)
     print(f"passive example: l = {spec.wheelbase:g} m at {spec.example_speed * 3.6:g} km/h, "
           f"tau = {tau:.4f} s, eps = {spec.example_epsilon:g}, zeta1 = {spec.zetas[0]:g}: "
           f"k = {k:.4f}")
-    for p in chart_figures(folder, spec, note):
-        print(f"wrote {p}")
+    for line in written:
+        print(line)
     return EXIT_OK
 
 
@@ -180,45 +193,60 @@ def cmd_drive(args):
     from .drive import CARS, drive
     from .plots import _save, drive_figure
     from .results import run_parameters, write_results
-    from .scenario import drive_spec
 
-    scenario, spec, h5, figures = _prepare(args, drive_spec)
+    plan = _plan(args, "drive")
+    scenario, spec = plan.scenario, plan.drive
     case = scenario.cases[0]
-    try:
-        result = drive(case.vehicle, spec.bumps, spec.design_speed, case.duration, case.dt,
-                       residual_window=case.residual_window, event_window=case.event_window)
-    except ValueError as err:
-        raise _BadInput(f"{scenario.path}: drive: {err}") from None
+    result = drive(case.vehicle, spec.bumps, spec.design_speed, case.duration, case.dt,
+                   residual_window=case.residual_window, event_window=case.event_window)
     runs = []
-    print(f"{scenario.name}: {len(spec.bumps)} bumps; passive chart car tuned for "
-          f"{spec.design_speed * 3.6:g} km/h")
+    lines = [f"{scenario.name}: {len(spec.bumps)} bumps; passive chart car tuned for "
+             f"{spec.design_speed * 3.6:g} km/h"]
     head = f"{'bump':<22}" + "".join(f"{car:>30}" for car in CARS)
-    print(head + "\n" + f"{'':<22}" + "".join(f"{'k2/k1  residual  event':>30}" for _ in CARS))
+    lines.append(head + "\n" + f"{'':<22}" + "".join(f"{'k2/k1  residual  event':>30}"
+                                                       for _ in CARS))
     for i, (height, length, speed) in enumerate(spec.bumps):
         row = f"{height * 100:.0f} cm x {length:g} m @ {speed * 3.6:.0f} km/h"
         line = f"{row:<22}"
         for car in CARS:
             m = result.metrics[car][i]
-            line += f"{result.ratios[car][i]:>10.4f}{m.residual_pitch_rms:>10.5f}{m.event_pitch_rms:>10.4f}"
+            line += (f"{result.ratios[car][i]:>10.4f}{_fmt(m.residual_pitch_rms, '.5f'):>10}"
+                     f"{_fmt(m.event_pitch_rms, '.4f'):>10}")
             res = result.runs[car][i]
             runs.append((f"{car}-bump{i}", res, run_parameters(res.vehicle, res.road, res.speed,
                                                                res.duration, res.dt), m))
-        print(line)
+        lines.append(line)
     line = f"{'overall (mean)':<22}"
     for car in CARS:
-        line += (f"{'':>10}{result.overall(car, 'residual_pitch_rms'):>10.5f}"
-                 f"{result.overall(car, 'event_pitch_rms'):>10.4f}")
-    print(line)
-    write_results(h5, scenario.text, scenario.name, runs, force=args.force)
-    fig = drive_figure(result, title=scenario.name)
-    path = _save(fig, figures / "drive.png")
-    print(f"wrote {h5}\nwrote {path}")
+        line += (f"{'':>10}{_fmt(result.overall(car, 'residual_pitch_rms'), '.5f'):>10}"
+                 f"{_fmt(result.overall(car, 'event_pitch_rms'), '.4f'):>10}")
+    lines.append(line)
+    with ResultSet(plan.results, plan.figures, args.force) as out:
+        write_results(out.file, scenario.text, scenario.name, runs, force=True)
+        import matplotlib.pyplot as plt
+
+        fig = drive_figure(result, title=scenario.name)
+        _save(fig, out.figures / "drive.png")
+        plt.close(fig)
+        written = _published(out, plan)
+    for line in lines + written:
+        print(line)
     return EXIT_OK
 
 
 def cmd_check(args):
-    scenario = _load(args.scenario)
-    print(f"{scenario.path}: valid, {len(scenario.cases)} case(s)")
+    plan = _plan(args, "check")
+    scenario = plan.scenario
+    tables = [name for name, spec in (("[sweep]", plan.sweep), ("[drive]", plan.drive),
+                                      ("[chart]", plan.chart)) if spec is not None]
+    print(f"{scenario.path}: valid, {len(scenario.cases)} case(s)"
+          + (f"; {', '.join(tables)} valid" if tables else ""))
+    _print_cases(scenario)
+    return EXIT_OK
+
+
+def _print_cases(scenario):
+    """The derived vehicle of each case: masses, rates, modes, Olley's indicators."""
     for case in scenario.cases:
         v = case.vehicle
         modes = v.modes
@@ -281,21 +309,20 @@ def cmd_check(args):
         print(f"    body frequencies below 1.3 Hz: {'yes' if not high else 'no (' + ', '.join(f'{x:.3g}' for x in high) + ' Hz)'}")
         print(f"    dynamic index near 1: {'yes' if abs(v.dynamic_index - 1) <= 0.1 else 'no'} "
               f"({v.dynamic_index:.3g}; 1 decouples front and rear)")
-    return EXIT_OK
 
 
 def cmd_plot(args):
-    from .plots import scenario_figures
-    from .results import read_results
+    import h5py
+
+    from .plots import scenario_figures, sweep_figures
+    from .results import read_results, read_sweep
 
     path = Path(args.results)
     if not path.is_file():
         raise _BadInput(f"{path}: no such results file")
-    import h5py
-
-    from .plots import sweep_figures
-    from .results import read_sweep
-
+    # The set's own figure folder is redrawn in place (replaced whole);
+    # another folder is refused if it exists, unless --force.
+    own = path.suffix == ".h5" and not args.output
     folder = Path(args.output) if args.output else path.with_suffix("")
     try:
         with h5py.File(path, "r") as f:
@@ -303,22 +330,23 @@ def cmd_plot(args):
             name = f.attrs.get("scenario_name", path.stem)
         if kind == "sweep":
             result, check = read_sweep(path)
-            paths = sweep_figures(folder, result, check, title=name)
         else:
             data = read_results(path)
-            paths = scenario_figures(folder, data.cases, data.metrics, title=name)
     except (OSError, KeyError, ValueError) as err:
         raise _BadInput(f"{path}: cannot read results: {err}") from None
-    for p in paths:
+    try:
+        out_set = ResultSet(None, folder, force=own or args.force)
+    except OutputError as err:
+        raise _BadInput(str(err)) from None
+    with out_set as out:
+        if kind == "sweep":
+            sweep_figures(out.figures, result, check, title=name)
+        else:
+            scenario_figures(out.figures, data.cases, data.metrics, title=name)
+        out.publish()
+    for p in sorted(folder.iterdir()):
         print(f"wrote {p}")
     return EXIT_OK
-
-
-def _load(path):
-    try:
-        return load_scenario(path)
-    except ScenarioError as err:
-        raise _BadInput(str(err)) from None
 
 
 def build_parser():
@@ -327,22 +355,33 @@ def build_parser():
         "nonlinear dampers, the flat-ride design chart."))
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+
+    def size_option(cmd):
+        cmd.add_argument("--max-gb", type=float, default=DEFAULT_MAX_GB, metavar="GB",
+                         help="refuse a scenario whose estimated memory or results exceed "
+                              f"this many GB (default {DEFAULT_MAX_GB:g})")
+
     def writer(name, func, help, description, scenario_help="scenario file (TOML)"):
-        """A command that reads a scenario and writes a results file."""
+        """A command that reads a scenario and writes a result set."""
         cmd = sub.add_parser(name, help=help, description=description)
         cmd.add_argument("scenario", help=scenario_help)
-        cmd.add_argument("-o", "--output", help="results file (default results/<name>.h5)")
+        cmd.add_argument("-o", "--output", help="results file, ending in .h5 (default "
+                         "results/<name>.h5); its figures go in the folder of the same "
+                         "name without .h5")
         cmd.add_argument("--force", action="store_true",
-                         help="replace an existing results file")
+                         help="replace an existing result set (once the new one is complete)")
+        size_option(cmd)
         cmd.set_defaults(func=func)
 
     writer("run", cmd_run, "simulate every case of a scenario file",
            "Simulate every case; write results/<name>.h5 and figures "
            "results/<name>/*.png; print a table.")
     check = sub.add_parser("check", help="validate a scenario and print the derived vehicle",
-                           description="Validate a scenario file and print each case's "
-                           "derived vehicle and Olley's indicators.")
+                           description="Validate a scenario file as the commands do (every "
+                           "case and table) and print each case's derived vehicle, modes "
+                           "and Olley's indicators.")
     check.add_argument("scenario", help="scenario file (TOML)")
+    size_option(check)
     check.set_defaults(func=cmd_check)
     writer("sweep", cmd_sweep, "sweep speed x stiffness ratio and check the chart",
            "Run the scenario's [sweep] grid (speed x stiffness ratio, optionally x "
@@ -356,6 +395,7 @@ def build_parser():
     chart.add_argument("scenario", nargs="?", help="scenario with a [chart] table "
                        "(default: the paper's settings)")
     chart.add_argument("-o", "--output", help="folder for the figures (default results/<name>/)")
+    chart.add_argument("--force", action="store_true", help="replace an existing folder")
     chart.set_defaults(func=cmd_chart)
     writer("drive", cmd_drive, "smart vs passive suspension over a drive of bumps",
            "Cross each bump of the scenario's [drive] at its own speed with the smart car "
@@ -363,33 +403,73 @@ def build_parser():
            "the design speed; Olley's ratio); print, write results and a figure.",
            "scenario file (TOML) with a [drive] table")
     plot = sub.add_parser("plot", help="redraw the figures of a results file",
-                          description="Redraw the figures from a results file.")
+                          description="Redraw the figures of a results file into its "
+                          "figure folder (replaced whole), or into -o DIR.")
     plot.add_argument("results", help="results file (.h5)")
-    plot.add_argument("-o", "--output", help="folder for the figures (default: beside the file)")
+    plot.add_argument("-o", "--output", help="folder for the figures (default: the set's own)")
+    plot.add_argument("--force", action="store_true", help="replace an existing -o folder")
     plot.set_defaults(func=cmd_plot)
     return parser
+
+
+def _on_signal(signum, frame):
+    raise _Signalled(signum)
+
+
+def _quiet_stdout():
+    """After a closed pipe: send what is left to /dev/null (Python would
+    otherwise complain once more at exit)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    handlers = {}
+    try:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            handlers[signum] = signal.signal(signum, _on_signal)
+    except ValueError:
+        handlers = {}  # not the main thread (an embedding program keeps its own)
     try:
         return args.func(args)
+    except _Signalled as sig:
+        name = "SIGINT" if sig.signum == signal.SIGINT else "SIGTERM"
+        print(f"halfcar: stopped by {name}; temporary files removed, no result set left "
+              "half-written", file=sys.stderr)
+        return EXIT_SIGINT if sig.signum == signal.SIGINT else EXIT_SIGTERM
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_OK
     except _BadInput as err:
         print(f"halfcar: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except FileExistsError as err:
+    except OutputError as err:
         print(f"halfcar: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except SimulationError as err:
-        print(f"halfcar: {err}", file=sys.stderr)
-        return EXIT_FAILED
-    except Exception as err:  # an internal error: say so briefly, exit 1
+    except MemoryError:
+        print("halfcar: not enough memory for this scenario (the size guard's estimate "
+              "was too low for this machine); lower --max-gb or shorten the runs",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as err:  # the environment: a full disk, a vanished folder
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"halfcar: {where}{err.strerror or err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (Exception, SimulationError) as err:  # a bug: say so briefly, exit 1
         if os.environ.get("HALFCAR_DEBUG"):
             raise
-        print(f"halfcar: internal error: {type(err).__name__}: {err} "
-              "(set HALFCAR_DEBUG=1 for the traceback)", file=sys.stderr)
+        print(f"halfcar: internal error: {type(err).__name__}: {err}\n"
+              "halfcar: this is a bug in halfcar; please report it with the command and the "
+              "scenario file (set HALFCAR_DEBUG=1 for the traceback)", file=sys.stderr)
         return EXIT_FAILED
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

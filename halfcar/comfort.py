@@ -50,7 +50,9 @@ def comfort(result, seat_position=None, skip=0.0):
         Seconds left out at the start (filter settling), s.
     """
     v = result.vehicle
-    p = v.a1 if seat_position is None else check.real("seat_position", seat_position, "m")
+    l = v.wheelbase
+    p = v.a1 if seat_position is None else check.real("seat_position", seat_position, "m",
+                                                      ge=-l, le=2.0 * l)
     fs = 1.0 / result.dt
     seat = result.front_acceleration + p / v.wheelbase * (
         result.rear_acceleration - result.front_acceleration)

@@ -19,6 +19,8 @@ from .sweep import design
 
 #: The cars of a drive.
 CARS = ("smart", "passive-chart", "passive-olley")
+#: Distance of each bump from the start of its run (m).
+BUMP_AT = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,7 +46,7 @@ class DriveResult:
         return float(np.mean([getattr(m, key) for m in self.metrics[car]]))
 
 
-def drive(vehicle, bumps, design_speed, duration=6.0, dt=1e-3, at=1.0,
+def drive(vehicle, bumps, design_speed, duration=6.0, dt=1e-3, at=BUMP_AT,
           residual_window=2.0, event_window=2.0):
     """Drive ``vehicle`` (its front and damping ratios) over ``bumps``.
 

@@ -280,7 +280,9 @@ def chart_figures(folder, spec, note):
         plt.close(fig)
     zeta = spec.zetas[0]
     t = np.linspace(spec.tau_min, spec.tau_max, 300)
-    e = np.linspace(min(spec.epsilons) - 0.05, max(spec.epsilons) + 0.05, 200)
+    # Around the chart's epsilons, inside (0, 1) where the chart exists.
+    e = np.linspace(max(min(spec.epsilons) - 0.05, 0.005),
+                    min(max(spec.epsilons) + 0.05, 0.995), 200)
     grid = stiffness_ratio(t[None, :], e[:, None], zeta, spec.f1)
     fig, ax = plt.subplots(figsize=(7, 5))
     nice = np.array([0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.6, 1.8, 2.0, 2.5,

@@ -22,9 +22,7 @@ Layout (all SI; every dataset has a ``units`` attribute)::
 import contextlib
 import json
 import math
-import os
 import platform
-import tempfile
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -121,10 +119,15 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
     force : bool
         Replace an existing file; otherwise refuse with ``FileExistsError``.
 
-    The file is written to a temporary name beside ``path`` and renamed into
-    place only when complete: a failure leaves no partial file and never
-    touches an existing one.
+    The file is written aside and published whole when complete
+    (:mod:`halfcar.publish`): a failure leaves no partial file and never
+    touches an existing one; of two writers of one path one wins, the
+    other gets :class:`~halfcar.publish.OutputExists`.
     """
+    from . import _validate as check
+
+    for name, *_ in runs:
+        check.name("case name", name, "an HDF5 group name")
     with _atomic_file(path, force, scenario_text, scenario_name) as f:
         cases = f.create_group("cases")
         for name, res, params, metrics in runs:
@@ -134,18 +137,15 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
 
 @contextlib.contextmanager
 def _atomic_file(path, force, scenario_text, scenario_name, kind="runs"):
-    """An HDF5 file with the root attributes, written to a temporary name
-    beside ``path`` and renamed into place only when complete."""
+    """An HDF5 file with the root attributes, written aside and published
+    whole (:class:`halfcar.publish.ResultSet`: an existing file is refused
+    without ``force``, and never half-written)."""
     import h5py
 
-    path = Path(path)
-    if path.exists() and not force:
-        raise FileExistsError(f"{path}: exists (use --force to replace it)")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
+    from .publish import ResultSet
+
+    with ResultSet(path, force=force, with_figures=False) as out:
+        with h5py.File(out.file, "w") as f:
             f.attrs["format"] = FORMAT
             f.attrs["kind"] = kind
             f.attrs["scenario"] = scenario_text
@@ -154,10 +154,7 @@ def _atomic_file(path, force, scenario_text, scenario_name, kind="runs"):
             for key, value in provenance().items():
                 f.attrs[key] = value
             yield f
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        out.publish()
 
 
 def _write_case(group, res, params, metrics):

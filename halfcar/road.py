@@ -15,6 +15,38 @@ import numpy as np
 from . import _validate as check
 
 
+#: Steepest road slope allowed (m/m): steeper is a jump, and should be one
+#: (repeat the distance), not a rise over a vanishing length.
+MAX_SLOPE = 1e6
+
+
+#: Largest road height (m): a road, not a mountain (products of heights with
+#: stiffnesses must stay far inside float64).
+MAX_HEIGHT = 1e4
+
+
+def check_slopes(name, distance, height):
+    """Refuse a profile higher than :data:`MAX_HEIGHT` or whose slopes leave
+    float64 or exceed :data:`MAX_SLOPE`."""
+    height = np.asarray(height, dtype=float)
+    high = np.flatnonzero(np.abs(height) > MAX_HEIGHT)
+    if high.size:
+        i = int(high[0])
+        raise ValueError(f"{name}: height {float(height[i]):.6g} m at distance "
+                         f"{float(distance[i]):.6g} m: allowed within +-{MAX_HEIGHT:g} m")
+    run = np.diff(distance)
+    rise = np.diff(height)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        slope = np.where(run > 0.0, rise / np.where(run > 0.0, run, 1.0), 0.0)
+    bad = np.flatnonzero(~np.isfinite(slope) | (np.abs(slope) > MAX_SLOPE))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(
+            f"{name}: a rise of {float(rise[i]):.6g} m over {float(run[i]):.6g} m at distance "
+            f"{float(distance[i]):.6g} m: steeper than {MAX_SLOPE:.0e} m/m (allowed: a "
+            "finite slope up to that; a step is a jump, a distance given twice)")
+
+
 class Road(abc.ABC):
     """Base of all road profiles: subclasses give :meth:`points`."""
 
@@ -95,13 +127,14 @@ class Profile(Road):
         if np.any(steps < 0.0):
             i = int(np.flatnonzero(steps < 0.0)[0]) + 1
             raise ValueError(
-                f"Profile.distance[{i}] = {s[i]!r} m: distances must be "
-                f"nondecreasing (previous {s[i - 1]!r} m)")
+                f"Profile.distance[{i}] = {float(s[i])!r} m: distances must be "
+                f"nondecreasing (previous {float(s[i - 1])!r} m)")
         if s.size > 2 and np.any((steps[1:] == 0.0) & (steps[:-1] == 0.0)):
             i = int(np.flatnonzero((steps[1:] == 0.0) & (steps[:-1] == 0.0))[0]) + 2
             raise ValueError(
-                f"Profile.distance[{i}] = {s[i]!r} m: a distance may repeat "
+                f"Profile.distance[{i}] = {float(s[i])!r} m: a distance may repeat "
                 "only once (one jump, left height then right height)")
+        check_slopes("Profile", s, h)
         object.__setattr__(self, "distance", s)
         object.__setattr__(self, "height", h)
 
@@ -125,7 +158,8 @@ class Step(Road):
     at: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "height", check.real("Step.height", self.height, "m"))
+        object.__setattr__(self, "height", check.real("Step.height", self.height, "m",
+                                                      ge=-MAX_HEIGHT, le=MAX_HEIGHT))
         object.__setattr__(self, "at", check.real("Step.at", self.at, "m"))
 
     def points(self):
@@ -145,6 +179,7 @@ class Ramp(Road):
         object.__setattr__(self, "length", check.real(
             "Ramp.length", self.length, "m", gt=0.0))
         object.__setattr__(self, "at", check.real("Ramp.at", self.at, "m"))
+        check_slopes("Ramp", *self.points())
 
     def points(self):
         return (np.array([self.at, self.at + self.length]),
@@ -183,6 +218,7 @@ class Bump(Road):
         object.__setattr__(self, "at", check.real("Bump.at", self.at, "m"))
         object.__setattr__(self, "segments", check.integer(
             "Bump.segments", self.segments, ge=2))
+        check_slopes("Bump", *self.points())
 
     def points(self):
         x = np.linspace(0.0, 1.0, self.segments + 1)
@@ -252,6 +288,24 @@ def schedule(road, speed, wheelbase, duration):
     from .core.schedule import road_schedule
 
     keys, left, right, slope_after, _ = _segments(*road.points())
+    with np.errstate(over="ignore", invalid="ignore"):
+        steepest = float(np.max(np.abs(slope_after)) * speed) if keys.size else 0.0
+        last = float((keys[-1] + wheelbase) / speed) if keys.size else 0.0
+    if not (math.isfinite(steepest) and math.isfinite(last)):
+        raise ValueError(f"speed = {check.plain(speed)} m/s: the road's rates or times at "
+                         "this speed leave float64 (allowed: a speed that keeps them finite)")
+    # Breakpoints closer in time than the integrator's resolution (1e-12 of the
+    # run) cannot be told apart: the road would be crossed faster than time
+    # itself is resolved.
+    gaps = np.diff(keys)
+    if gaps.size and duration > 0.0:
+        shortest = float(np.min(gaps))
+        if shortest / speed < 1e-12 * duration:
+            raise ValueError(
+                f"speed = {check.plain(speed)} m/s: the road's shortest segment "
+                f"({shortest:.3g} m) is crossed in {shortest / speed:.3g} s, below the time "
+                f"resolution of a {duration:g} s run (1e-12 of it); allowed: a slower speed "
+                "or a coarser road")
     init_h = np.empty(2)
     init_r = np.empty(2)
     size = 2 * keys.size

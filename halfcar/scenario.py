@@ -8,6 +8,7 @@ is a :class:`ScenarioError` whose message reads
 import copy
 import csv
 import difflib
+import io
 import math
 import numbers
 import tomllib
@@ -22,6 +23,7 @@ from .damper import Damper, MultiSlopeDamper
 from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
 from .results import run_parameters
 from .road import Bump, Profile, Ramp, Step
+from .textfiles import TextFileError, read_text
 from .suspension import Suspension
 from .vehicle import Vehicle, corner_masses
 from .wheel import BumpStop, Wheel
@@ -90,8 +92,7 @@ _THIRD = {"name": _str("dynamic_index", "zeta", "epsilon"), "values": ("array",)
 _SWEEP = {"speed_kmh": ("table", _RANGE), "speed": ("table", _RANGE),
           "stiffness_ratio": ("table", _RANGE), "third": ("table", _THIRD),
           "keep_damping_ratio": ("boolean",)}
-_DRIVE = {"design_speed_kmh": _num("km/h", gt=0.0), "bumps": ("array",),
-          "settle": _num("s", gt=0.0)}
+_DRIVE = {"design_speed_kmh": _num("km/h", gt=0.0), "bumps": ("array",)}
 _CHART = {"f1": _num("Hz", gt=0.0), "zetas": ("array",), "epsilons": ("array",),
           "tau_min": _num("s", ge=0.0), "tau_max": _num("s", gt=0.0),
           "wheelbase": _num("m", gt=0.0), "example_speed_kmh": _num("km/h", gt=0.0),
@@ -104,6 +105,7 @@ _EXCLUSIVE = [
     ("dynamic_index", "pitch_radius", "pitch_inertia"),
     ("stiffness", "frequency", "stiffness_ratio"),
     ("speed", "speed_kmh"),
+    ("values", "start"), ("values", "stop"), ("values", "num"),
 ]
 #: Tables a case replaces whole instead of merging into.
 _REPLACED = ("damper",)
@@ -235,6 +237,17 @@ class _Reader:
         return table[key]
 
 
+def check_name(reader, key, value, what):
+    """A scenario, case or output name: a plain name (``_validate.NAME_RULE``),
+    never a path (it is used to name files, folders and HDF5 groups)."""
+    if not isinstance(value, str):
+        reader.fail(key, f"must be a string ({what}), got {_type(value)} {value!r}")
+    try:
+        return check.name(key, value, what)
+    except ValueError:
+        reader.fail(key, f"{value!r} is not a plain name ({what}): allowed {check.NAME_RULE}")
+
+
 def _type(value):
     return {bool: "boolean", str: "string", int: "integer", float: "number",
             dict: "table", list: "array"}.get(type(value), type(value).__name__)
@@ -267,9 +280,9 @@ def load_scenario(path):
     path = Path(path)
     reader = _Reader(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ScenarioError(f"{path}: cannot read: {err.strerror}") from None
+        text = read_text(path)
+    except TextFileError as err:
+        raise ScenarioError(str(err)) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -278,7 +291,11 @@ def load_scenario(path):
     raw_cases = data.pop("case", None)
     sweep = data.pop("sweep", None)
     extras = {key: data.pop(key) for key in ("drive", "chart") if key in data}
-    name = data.pop("name", path.stem)
+    if "name" in data:
+        name = check_name(reader, "name", data.pop("name"), "the scenario name")
+    else:
+        name = check_name(reader, "name", path.stem, "the scenario name (from the file name; "
+                          "give name = \"...\" to choose another)")
     description = data.pop("description", "")
     cases = []
     if raw_cases is None:
@@ -292,9 +309,9 @@ def load_scenario(path):
     seen = set()
     for i, raw in enumerate(raw_cases):
         raw = dict(raw)
-        case_name = raw.pop("name", None)
-        if not isinstance(case_name, str) or not case_name:
-            reader.fail(f"case[{i}].name", "missing (required: a non-empty string)")
+        if "name" not in raw:
+            reader.fail(f"case[{i}].name", "missing (required: a name for the case)")
+        case_name = check_name(reader, f"case[{i}].name", raw.pop("name"), "a case name")
         if case_name in seen:
             reader.fail(f"case[{case_name}].name", "duplicate case name")
         seen.add(case_name)
@@ -309,6 +326,16 @@ def load_scenario(path):
 
 def _resolve(reader, case_name, data, prefix, folder):
     """Build the model objects of one (merged) case."""
+    try:
+        return _build(reader, case_name, data, prefix, folder)
+    except ArithmeticError as err:
+        # The numbers of the case left float64 on the way (an overflow, a
+        # product underflowing to zero): an input problem, not a bug.
+        reader.fail(prefix + "vehicle", f"the numbers are out of proportion: deriving the "
+                    f"model from them failed ({type(err).__name__}: {err})")
+
+
+def _build(reader, case_name, data, prefix, folder):
     vehicle = reader.require(data, "vehicle", prefix)
     mass = reader.require(vehicle, "mass", prefix + "vehicle.")
     a1 = reader.require(vehicle, "a1", prefix + "vehicle.")
@@ -318,7 +345,10 @@ def _resolve(reader, case_name, data, prefix, folder):
     if not pitch:
         reader.fail(prefix + "vehicle", "missing one of dynamic_index, pitch_radius, "
                     "pitch_inertia (required)")
-    m_front, m_rear = corner_masses(mass, a1, a2)
+    try:
+        m_front, m_rear = corner_masses(mass, a1, a2)
+    except ValueError as err:
+        reader.fail(prefix + "vehicle", str(err))
     run = reader.require(data, "run", prefix)
     if "speed" in run:
         speed = float(run["speed"])
@@ -353,6 +383,10 @@ def _resolve(reader, case_name, data, prefix, folder):
     parameters = run_parameters(car, road, speed, duration, dt)
     comfort = data.get("comfort")
     seat = None if comfort is None else float(comfort.get("seat_position", a1))
+    if seat is not None and not -(a1 + a2) <= seat <= 2.0 * (a1 + a2):
+        reader.fail(prefix + "comfort.seat_position",
+                    f"out of range (got {seat!r} m behind the front axle, allowed on the body: "
+                    f"from -l = {-(a1 + a2):g} m to 2 l = {2 * (a1 + a2):g} m)")
     return Case(name=case_name, vehicle=car, road=road, speed=speed,
                 duration=duration, dt=dt,
                 residual_window=float(metrics.get("residual_window", RESIDUAL_WINDOW)),
@@ -478,16 +512,21 @@ def _road(reader, table, prefix, folder):
     args = {k: reader.require(table, k, prefix) for k in sorted(allowed - {"at", "segments"})}
     args.update({k: table[k] for k in ("at", "segments") if k in table})
     make = {"step": Step, "ramp": Ramp, "bump": Bump}[kind]
-    return make(**args)
+    try:
+        return make(**args)
+    except ValueError as err:
+        reader.fail(prefix.rstrip("."), str(err))
 
 
 def _profile(reader, name, key, folder):
     path = (folder / name) if not Path(name).is_absolute() else Path(name)
     try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            rows = [r for r in csv.reader(handle) if r and not r[0].lstrip().startswith("#")]
-    except OSError as err:
-        reader.fail(key, f"cannot read profile CSV {str(path)!r}: {err.strerror}")
+        text = read_text(path)
+    except TextFileError as err:
+        reader.fail(key, f"cannot read profile CSV {str(path)!r}: "
+                    f"{err.reason.removeprefix('cannot read: ')}")
+    rows = [r for r in csv.reader(io.StringIO(text, newline=""))
+            if r and not r[0].lstrip().startswith("#")]
     if rows and not _is_number(rows[0][0]):
         rows = rows[1:]  # a header line
     if not rows:
@@ -597,8 +636,22 @@ def chart_spec(scenario):
     tau_min, tau_max = t.get("tau_min", 0.1), t.get("tau_max", 0.875)
     if tau_max <= tau_min:
         reader.fail("chart.tau_max", f"out of range (got {tau_max!r} s, allowed > tau_min)")
-    return ChartSpec(t.get("f1", 1.0), zetas, eps, tau_min, tau_max, t.get("wheelbase", 2.6),
+    if not t.get("example_epsilon", 0.44) < 1.0:
+        reader.fail("chart.example_epsilon", f"out of range (got {t['example_epsilon']!r}, "
+                    "allowed < 1: a1 / l)")
+    spec = ChartSpec(t.get("f1", 1.0), zetas, eps, tau_min, tau_max, t.get("wheelbase", 2.6),
                      t.get("example_speed_kmh", 28.0) / 3.6, t.get("example_epsilon", 0.44))
+    # The chart must be computable with these numbers (no overflow on the way).
+    try:
+        with np.errstate(over="raise"):
+            taus = np.linspace(spec.tau_min, spec.tau_max, 5)
+            for zeta in spec.zetas:
+                chart_stiffness_ratio(taus, np.array(spec.epsilons)[:, None], zeta, spec.f1)
+            chart_stiffness_ratio(spec.wheelbase / spec.example_speed, spec.example_epsilon,
+                                  spec.zetas[0], spec.f1)
+    except (FloatingPointError, ValueError) as err:
+        reader.fail("chart", f"the numbers are out of range for the chart ({err})")
+    return spec
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from .core import metrics as core_metrics
 from .core import sweep as kernel
 from .damper import Damper
 from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
-from .road import Road, _segments
+from .road import Road, _segments, schedule
 from .simulation import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
 from .vehicle import Vehicle
 
@@ -295,6 +295,8 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0,
         if arr.size == 0 or np.any(arr <= 0.0):
             raise ValueError(f"{name}: must be a non-empty array of numbers > 0 ({unit or '-'})")
     duration = check.real("duration", duration, "s", gt=0.0)
+    for v in (float(speeds.min()), float(speeds.max())):
+        schedule(road, v, vehicle.wheelbase, duration)  # rates and times finite at every speed
     event_window = check.real("event_window", event_window, "s", gt=0.0)
     residual_window = check.real("residual_window", residual_window, "s", gt=0.0)
     peak_band = check.real("peak_band", peak_band, "(fraction of h)", ge=0.0)

@@ -9,12 +9,24 @@ from .modes import Mode, modes
 from .suspension import Suspension
 
 
+#: Largest static tyre deflection (m): beyond, it is not a tyre (and the
+#: contact test would cancel the motion against that offset in float64).
+MAX_TYRE_DEFLECTION = 1.0
+
+
 def corner_masses(mass, a1, a2):
     """Front and rear corner masses ``(m a2 / l, m a1 / l)`` (kg)."""
     m = check.real("mass", mass, "kg", gt=0.0)
     a1 = check.real("a1", a1, "m", gt=0.0)
     a2 = check.real("a2", a2, "m", gt=0.0)
-    return m * a2 / (a1 + a2), m * a1 / (a1 + a2)
+    if not 1e-12 <= a1 / a2 <= 1e12:
+        raise ValueError(f"a1 = {check.plain(a1)} m, a2 = {check.plain(a2)} m: out of "
+                         "proportion (allowed a1 / a2 between 1e-12 and 1e12)")
+    front, rear = m * a2 / (a1 + a2), m * a1 / (a1 + a2)
+    if not (front > 1e-300 and rear > 1e-300 and math.isfinite(a1 + a2)):
+        raise ValueError(f"mass = {check.plain(m)} kg, a1 = {check.plain(a1)} m, a2 = "
+                         f"{check.plain(a2)} m: the corner masses leave float64")
+    return front, rear
 
 
 @dataclass(frozen=True, init=False)
@@ -80,6 +92,50 @@ class Vehicle:
         else:
             di = check.real("Vehicle.dynamic_index", dynamic_index, "", gt=0.0)
         set_(self, "dynamic_index", di)
+        if (front.wheel is None) != (rear.wheel is None):
+            raise ValueError("Vehicle: give a Wheel on both suspensions (the 4-DOF car) "
+                             "or on neither (the 2-DOF car); got one on the "
+                             + ("front" if front.wheel is not None else "rear") + " only")
+        self._check_proportions()
+
+    def _check_proportions(self):
+        """Refuse a car whose numbers leave float64 (a mass matrix that is not
+        finite or not positive definite to round-off), naming the inputs."""
+        try:
+            with np.errstate(all="ignore"):
+                m = self.mass_matrix
+                values = (np.linalg.eigvalsh(m) if np.all(np.isfinite(m))
+                          else np.array([np.nan]))
+                stiff = np.array([self.front.stiffness, self.rear.stiffness])
+                rates = np.sqrt(stiff / np.diag(m))
+            sound = (np.all(np.isfinite(values)) and values[0] > 1e-12 * values[-1]
+                     and np.all(np.isfinite(rates)) and np.all(rates > 0.0))
+        except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
+            sound = False
+        if sound and self.has_wheels:
+            from .wheel import STANDARD_GRAVITY
+
+            masses = np.concatenate([values, [self.front.wheel.mass, self.rear.wheel.mass]])
+            if not masses.min() > 1e-12 * masses.max():
+                raise ValueError(
+                    f"Vehicle: wheel masses {check.plain(self.front.wheel.mass)} and "
+                    f"{check.plain(self.rear.wheel.mass)} kg against a body of "
+                    f"{check.plain(self.mass)} kg: out of proportion (allowed within 1e12)")
+            for axle, s, corner in (("front", self.front, self.front_mass),
+                                    ("rear", self.rear, self.rear_mass)):
+                deflection = STANDARD_GRAVITY * (corner + s.wheel.mass) / s.wheel.tire_stiffness
+                if not deflection <= MAX_TYRE_DEFLECTION:
+                    raise ValueError(
+                        f"Vehicle: the {axle} tyre ({check.plain(s.wheel.tire_stiffness)} N/m) "
+                        f"is compressed {deflection:.3g} m by its static load: allowed up to "
+                        f"{MAX_TYRE_DEFLECTION:g} m (a stiffer tyre or lighter wheel)")
+        if not sound:
+            raise ValueError(
+                f"Vehicle: mass = {check.plain(self.mass)} kg, a1 = {check.plain(self.a1)} m, "
+                f"a2 = {check.plain(self.a2)} m, dynamic index = {check.plain(self.dynamic_index)}: "
+                "the mass matrix is not finite and positive definite in float64 (the "
+                "numbers are out of proportion); allowed: a car whose masses, lengths and "
+                "pitch inertia are within 1e12 of one another")
 
     # --- geometry and inertia ---
     @property
