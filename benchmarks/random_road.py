@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 import halfcar as hc  # noqa: E402
 from benchmarks._common import write_figures  # noqa: E402
-from halfcar.iso8608 import random_profile  # noqa: E402
+from halfcar.standards.iso8608 import random_profile  # noqa: E402
 from tests.oracles.scipy_reference_4dof import simulate_reference_4dof  # noqa: E402
 
 SPEED, DURATION, DT = 80 / 3.6, 60.0, 1e-3

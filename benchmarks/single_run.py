@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 import halfcar as hc  # noqa: E402
 from benchmarks._common import best_times, write_figures  # noqa: E402
-from halfcar import simulation  # noqa: E402
+from halfcar.simulation import simulator as simulation  # noqa: E402
 from tests.oracles.scipy_reference import simulate_reference  # noqa: E402
 
 DURATION, DT, SPEED, HEIGHT = 5.0, 1e-3, 28 / 3.6, 0.05

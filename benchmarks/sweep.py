@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 
 import halfcar as hc  # noqa: E402
 from benchmarks._common import cold_first_call, write_figures  # noqa: E402
-from halfcar.sweep import design, sweep  # noqa: E402
+from halfcar.analysis.sweep import design, sweep  # noqa: E402
 from tests.oracles.scipy_reference import simulate_reference  # noqa: E402
 
 
@@ -38,7 +38,7 @@ def car():
 def peak_memory(grid, duration):
     """Peak RSS (MiB) of a fresh process running a grid x grid sweep."""
     code = (f"import sys; sys.path.insert(0, {str(ROOT)!r}); import numpy as np, resource; "
-            "import halfcar as hc; from benchmarks.sweep import car; from halfcar.sweep import sweep; "
+            "import halfcar as hc; from benchmarks.sweep import car; from halfcar.analysis.sweep import sweep; "
             f"sweep(car(), hc.Step(0.05), np.linspace(10, 120, {grid}) / 3.6, "
             f"np.linspace(0.7, 2.5, {grid}), duration={duration}, progress=False); "
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)")
@@ -56,7 +56,7 @@ def main():
     ratios = np.linspace(0.7, 2.5, args.grid)
 
     compile_s = cold_first_call(
-        "from benchmarks.sweep import car; from halfcar.sweep import sweep; "
+        "from benchmarks.sweep import car; from halfcar.analysis.sweep import sweep; "
         "sweep(car(), hc.Step(0.05), np.array([8.0, 9.0]), np.array([1.0, 1.2]), "
         "duration=5.0, progress=False)")
     sweep(vehicle, road, speeds[:2], ratios[:2], duration=5.0, progress=False)  # warm

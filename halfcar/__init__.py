@@ -5,16 +5,18 @@ Olley's flat ride, the decoupled bicycle car and the ideal nonlinear damper
 propagation of the piecewise-linear equations of motion.
 """
 
-from ._version import __version__
-from .damper import Damper, MultiSlopeDamper
-from .errors import SimulationError
-from .result import Extrema, SimulationResult, SwitchEvent
-from .road import Bump, Profile, Ramp, Road, Step
-from .simulation import simulate
-from .suspension import Suspension
-from .vehicle import Mode, Vehicle, corner_masses
-from .wheel import BumpStop, Wheel
-from . import chart
+from halfcar._version import __version__
+from halfcar.model.damper import Damper, MultiSlopeDamper
+from halfcar.base.errors import SimulationError
+from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
+from halfcar.model.road import Bump, Profile, Ramp, Road, Step
+from halfcar.simulation.simulator import simulate
+from halfcar.model.suspension import Suspension
+from halfcar.model.modes import Mode
+from halfcar.model.vehicle import Vehicle, corner_masses
+from halfcar.model.bump_stop import BumpStop
+from halfcar.model.wheel import Wheel
+from halfcar.analysis import chart
 
 __all__ = [
     "__version__", "Bump", "BumpStop", "Damper", "MultiSlopeDamper", "Wheel", "chart", "Extrema", "Mode", "Profile", "Ramp",

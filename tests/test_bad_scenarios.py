@@ -8,7 +8,7 @@ in one way; the command is the one that reads the edited part.
 import pytest
 
 from halfcar import cli
-from halfcar.publish import TEMP_PREFIX
+from halfcar.io.publish import TEMP_PREFIX
 
 from .test_scenario import BASE
 

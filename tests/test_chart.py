@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import halfcar as hc
-from halfcar import chart
-from halfcar.metrics import flat_ride_metrics
+from halfcar.analysis import chart
+from halfcar.analysis.flat_ride import flat_ride_metrics
 
 from .conftest import ideal_peaks
 

@@ -10,7 +10,7 @@ import pytest
 
 import halfcar as hc
 from halfcar import cli
-from halfcar.results import read_results
+from halfcar.io.hdf5 import read_results
 
 from .test_scenario import BASE, write
 
@@ -61,7 +61,7 @@ def test_failed_run_leaves_nothing(tmp_path, monkeypatch):
     scenario = write(tmp_path, BASE + '[[case]]\nname = "a"\n[[case]]\nname = "b"\n')
     out = tmp_path / "t.h5"
     calls = []
-    import halfcar.simulation as sim
+    from halfcar.simulation import simulator as sim
 
     def flaky(*args, **kwargs):
         calls.append(1)
@@ -76,7 +76,7 @@ def test_failed_run_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
-    from halfcar import results
+    from halfcar.io import hdf5 as results
 
     res = hc.simulate(hc.Vehicle(1500, 1.1, 1.5, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
                                  hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0),

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar.comfort import comfort
-from halfcar.frequency import frequency_response
-from halfcar.iso2631 import weighting_response
+from halfcar.analysis.comfort import comfort
+from halfcar.analysis.frequency import frequency_response
+from halfcar.standards.iso2631 import weighting_response
 
 from .conftest import coupled_bilinear_car
 

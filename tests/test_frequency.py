@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar.frequency import frequency_response
+from halfcar.analysis.frequency import frequency_response
 
 from .conftest import coupled_bilinear_car
 

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from halfcar import iso2631
-from halfcar.iso2631 import (comfort_band, vdv, weighted_acceleration,
+from halfcar.standards import iso2631
+from halfcar.standards.iso2631 import (comfort_band, vdv, weighted_acceleration,
                              weighted_rms, weighting_filter, weighting_response)
 
 NOMINAL = [0.1, 0.125, 0.16, 0.2, 0.25, 0.315, 0.4, 0.5, 0.63, 0.8, 1.0,

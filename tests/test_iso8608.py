@@ -7,7 +7,7 @@ import pytest
 from scipy import integrate
 
 import halfcar as hc
-from halfcar import iso8608 as iso
+from halfcar.standards import iso8608 as iso
 
 from .conftest import corner_car
 

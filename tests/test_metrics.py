@@ -15,7 +15,7 @@ import pytest
 from scipy.optimize import brentq
 
 import halfcar as hc
-from halfcar.sweep import run_designs, sweep
+from halfcar.analysis.sweep import run_designs, sweep
 
 from .conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car, coupled_bilinear_car
 from .oracles.pitch_plane import Corner, DamperLaw, pitch_square_integral, simulate_oracle
@@ -214,7 +214,7 @@ def test_result_metrics_and_files(sedan, tmp_path):
     assert m.switches == len(res.events)
     assert 0 < m.event_pitch_rms < m.event_pitch_peak
     res.to_hdf5(tmp_path / "r.h5")
-    from halfcar.results import read_results
+    from halfcar.io.hdf5 import read_results
 
     back = read_results(tmp_path / "r.h5")
     np.testing.assert_array_equal(back.cases["run"].rear, res.rear)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar.road import schedule
+from halfcar.model.road import schedule
 
 
 def test_step_schedule_delays_rear_by_wheelbase_over_speed():

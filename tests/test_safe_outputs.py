@@ -13,12 +13,11 @@ import textwrap
 import time
 from pathlib import Path
 
-import h5py
 import pytest
 
 from halfcar import cli
-from halfcar.publish import TEMP_PREFIX
-from halfcar.results import read_results
+from halfcar.io.publish import TEMP_PREFIX
+from halfcar.io.hdf5 import read_results
 
 from .test_scenario import BASE
 
@@ -92,7 +91,7 @@ def test_files_and_folders_get_the_umask_permissions(tmp_path):
 
 def test_an_unwritable_place_is_refused_before_running(tmp_path, capsys, monkeypatch):
     (tmp_path / "afile").write_text("x")
-    from halfcar import simulation
+    from halfcar.simulation import simulator as simulation
 
     def never(*a, **k):
         raise AssertionError("simulated although the output cannot be written")
@@ -143,7 +142,8 @@ def test_a_signal_during_a_long_run_cleans_up(tmp_path, signum, code):
 WRITER = """
 import sys, time
 from pathlib import Path
-from halfcar import cli, results
+from halfcar import cli
+from halfcar.io import hdf5 as results
 marker = Path(sys.argv[1])
 original = results._write_case
 def slow_case(*args):
@@ -196,7 +196,7 @@ def test_closed_pipe_exits_quietly(tmp_path):
 
 
 def test_a_bug_is_exit_1_with_a_hint_to_report_it(tmp_path, capsys, monkeypatch):
-    from halfcar import simulation
+    from halfcar.simulation import simulator as simulation
 
     def broken(*a, **k):
         raise TypeError("planted bug")
@@ -236,7 +236,7 @@ def test_other_encodings_get_a_clear_message(tmp_path, capsys, data, words):
 
 
 def test_a_csv_with_a_bom_keeps_its_first_row(tmp_path):
-    from halfcar.scenario import load_scenario
+    from halfcar.io.scenario import load_scenario
 
     (tmp_path / "r.csv").write_bytes("0.0,0.0\n1.0,0.02\n2.0,0.02\n".encode("utf-8-sig"))
     text = BASE.replace('type = "step"\nheight = 0.05', 'type = "profile"\nfile = "r.csv"')

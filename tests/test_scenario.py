@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar.chart import stiffness_ratio
-from halfcar.scenario import ScenarioError, load_scenario
+from halfcar.analysis.chart import stiffness_ratio
+from halfcar.io.scenario import ScenarioError, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 

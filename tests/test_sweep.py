@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar.check import check_chart, check_table
-from halfcar.drive import drive
-from halfcar.sweep import design, sweep
+from halfcar.analysis.chart_check import check_chart, check_table
+from halfcar.analysis.drive import drive
+from halfcar.analysis.sweep import design, sweep
 
 from .conftest import corner_car
 

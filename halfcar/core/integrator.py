@@ -27,7 +27,7 @@ from .locator import first_crossing, poly_value, poly_value_slope, second_crossi
 from . import metrics as mt
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
                      ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
-from .rows import dot_scale, row_dot
+from .rows import row_dot
 from .series import ROW_STRIDE, propagate_series, series_coefficients, series_order
 from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
 from .steps import apply_columns, apply_four_columns

@@ -8,7 +8,7 @@ same bits), and the cache's documented shapes and initial values.
 import numpy as np
 
 import halfcar as hc
-from halfcar import simulation
+from halfcar.simulation import simulator as simulation
 from halfcar.core.integrator import integrate
 from halfcar.core.metrics import ACC_SIZE, N_PARAMS
 from halfcar.core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs,

@@ -247,9 +247,11 @@ def simulate_oracle(m, a1, a2, r2, front, rear, distance, height, speed, t_eval,
         comp = loads[i] / kt - e
         force = comp - ct / kt * ed            # in length units
         h = min(comp, force)
-        # contact: leave where the force drops to zero; airborne: enter
-        # where h rises through zero.
-        return (force, None) if seg == 1 else (None, -h)
+        # In contact while the tyre is compressed and pushes: leave where h
+        # drops through zero (continuously the force goes first; a downward
+        # road jump can open the gap while a steep ramp after it keeps
+        # ct * rate positive); airborne: enter where h rises through zero.
+        return (h, None) if seg == 1 else (None, -h)
 
     def elements():
         out = []

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import halfcar as hc
-from halfcar.iso8608 import random_profile
+from halfcar.standards.iso8608 import random_profile
 
 from ..oracles.pitch_plane import Corner, DamperLaw
 

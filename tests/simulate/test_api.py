@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import halfcar as hc
-from halfcar import simulation as sim_module
+from halfcar.simulation import simulator as sim_module
 
 from ..conftest import coupled_bilinear_car
 

@@ -102,12 +102,12 @@ def test_stiff_tyres_and_light_wheels_approach_the_two_dof_car():
 
 
 def test_sweep_runs_on_the_four_dof_car():
-    from halfcar.sweep import sweep
+    from halfcar.analysis.sweep import sweep
 
     car = car4()
     r = sweep(car, hc.Step(0.03), np.array([20.0, 40.0]) / 3.6, np.array([1.0, 1.3]),
               duration=5.0)
-    from halfcar.sweep import design
+    from halfcar.analysis.sweep import design
 
     d = design(car, 1.3)
     m = hc.simulate(d, hc.Step(0.03), 40 / 3.6, 5.0, 5e-4).metrics()
@@ -116,7 +116,7 @@ def test_sweep_runs_on_the_four_dof_car():
 
 
 def test_four_dof_results_file_round_trip(tmp_path):
-    from halfcar.results import read_results
+    from halfcar.io.hdf5 import read_results
 
     res = hc.simulate(car4(), hc.Profile([0.0, 2.0, 2.0, 2.6, 2.6, 20.0],
                                          [0.0, 0.0, -0.12, -0.12, 0.0, 0.0]), 30 / 3.6, 1.0, 1e-3)

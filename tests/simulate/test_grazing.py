@@ -9,7 +9,7 @@ the derivative too and locates both, whatever the output step.
 import numpy as np
 
 import halfcar as hc
-from halfcar.iso8608 import random_profile
+from halfcar.standards.iso8608 import random_profile
 
 
 def car():

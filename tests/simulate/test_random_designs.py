@@ -75,6 +75,7 @@ def compare_with_oracle(design):
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=SEEDS)
 @example(seed=1)
+@example(seed=19355)  # a downward jump opens the front tyre's gap before a steep ramp
 def test_random_designs_match_the_oracle(seed):
     compare_with_oracle(random_design(seed, max_duration=2.0))
 
@@ -110,7 +111,7 @@ def test_the_issues_random_road_cars_all_run():
     import dataclasses
     from pathlib import Path
 
-    from halfcar.scenario import load_scenario
+    from halfcar.io.scenario import load_scenario
 
     root = Path(__file__).resolve().parents[2]
     case = next(c for c in load_scenario(root / "scenarios" / "random-road.toml").cases

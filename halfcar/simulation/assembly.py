@@ -12,10 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-N_ROAD = 2  # road inputs: front and rear wheel
-
-#: Branch names of a two-branch damper, in branch order.
-DAMPER_BRANCHES = ("compression", "extension")
+from halfcar.simulation import elements as parts
+from halfcar.simulation.elements import N_ROAD
 
 
 @dataclass(frozen=True)
@@ -122,115 +120,6 @@ def road_offset(elem_a, elem_b, stiffness):
     return offset
 
 
-def _rate_row(size, nq, a, b):
-    """Row of ``d' = a . q' + b . y'`` on the augmented state."""
-    row = np.zeros(size)
-    row[nq:2 * nq] = a
-    row[2 * nq + N_ROAD:2 * nq + 2 * N_ROAD] = b
-    return row
-
-
-def _value_row(size, nq, a, b):
-    """Row of ``d = a . q + b . y`` on the augmented state."""
-    row = np.zeros(size)
-    row[:nq] = a
-    row[2 * nq:2 * nq + N_ROAD] = b
-    return row
-
-
-@dataclass
-class _Element:
-    """One switching element before it is packed into the kernel tables.
-
-    ``branches``: per branch ``(k, c, f0, impulse_down, impulse_up, name)``;
-    ``guards``: per branch ``(lower row or None, upper row or None)``, each
-    negative inside the branch.
-    """
-
-    axle: str
-    kind: str
-    a: np.ndarray
-    b: np.ndarray
-    branches: list
-    guards: list
-    nominal: int
-
-
-def _split(row, knees, size):
-    """Guards of branches separated at ``knees`` of the variable ``row . z``."""
-    one = np.zeros(size)
-    one[-1] = 1.0
-    guards = []
-    for i in range(len(knees) + 1):
-        lower = (knees[i - 1] * one - row) if i > 0 else None
-        upper = (row - knees[i] * one) if i < len(knees) else None
-        guards.append((lower, upper))
-    return guards
-
-
-def _suspension_element(axle, suspension, a, b, size, nq):
-    """Spring and damper of one axle: branches along the damper's velocity."""
-    knees, slopes, offsets = suspension.damper.segments()
-    if len(slopes) == 1:
-        names = ["linear"]
-    elif len(slopes) == 2 and knees == (0.0,):
-        names = list(DAMPER_BRANCHES)
-    else:
-        n_comp = sum(1 for k in knees if k < 0.0) + 1
-        names = [f"compression {n_comp - i}" for i in range(n_comp)]
-        names += [f"extension {i + 1}" for i in range(len(slopes) - n_comp)]
-    # A road jump drives w to -inf or +inf: the outermost slopes pass it.
-    branches = [(suspension.stiffness, c, f, slopes[0], slopes[-1], name)
-                for c, f, name in zip(slopes, offsets, names)]
-    guards = _split(_rate_row(size, nq, a, b), knees, size)
-    # At rest w = 0 sits on the knee at 0: start in the branch above it.
-    nominal = next(i for i, k in enumerate(knees) if k >= 0.0) + 1 if knees else 0
-    return _Element(axle, "damper", a, b, branches, guards, nominal)
-
-
-def _bump_stop_element(axle, stop, a, b, size, nq):
-    """Extra stiffness beyond the free travel: branches along the deflection."""
-    knees, branches = [-stop.compression_travel], [
-        (stop.stiffness, 0.0, stop.stiffness * stop.compression_travel, 0.0, 0.0,
-         "compression stop"),
-        (0.0, 0.0, 0.0, 0.0, 0.0, "free")]
-    if stop.extension_travel is not None:
-        knees.append(stop.extension_travel)
-        branches.append((stop.extension_stiffness, 0.0,
-                         -stop.extension_stiffness * stop.extension_travel, 0.0, 0.0,
-                         "extension stop"))
-    guards = _split(_value_row(size, nq, a, b), knees, size)
-    return _Element(axle, "bump stop", a, b, branches, guards, 1)
-
-
-def _tyre_element(axle, wheel, static_load, a, b, size, nq):
-    """A push-only tyre: airborne, separating or in contact.
-
-    With ``e = u - y`` and the compression from the free tyre
-    ``delta = P / kt - e``, the total tyre force is
-    ``max(0, kt delta - ct e')`` while ``delta > 0`` and 0 otherwise.
-    Relative to static the tyre pushes ``-(kt e + ct e')`` on the wheel in
-    contact and ``-P`` otherwise (gravity no longer carried: ``f0 = P``).
-    Three branches in a line: airborne (``delta < 0``), separating (still
-    compressed, but the damping would pull: zero force, ``ct > 0`` only) and
-    contact (force > 0). Lift-off is where the force would turn tensile;
-    landing where ``delta`` turns positive (the force is then ``-ct e' >= 0``).
-    """
-    kt, ct, p = wheel.tire_stiffness, wheel.tire_damping, static_load
-    one = np.zeros(size)
-    one[-1] = 1.0
-    delta = p / kt * one - _value_row(size, nq, a, b)
-    force = kt * delta - ct * _rate_row(size, nq, a, b)   # total force in contact
-    # Over a road jump (halfcar.core.jumps) only the compressed part of an
-    # upward jump passes damping: a push-only tyre cannot pull, and an
-    # airborne one touches only once the road reaches it.
-    branches = [(0.0, 0.0, p, 0.0, 0.0, "airborne"),
-                (0.0, 0.0, p, ct, 0.0, "separating"),
-                (kt, ct, 0.0, ct, 0.0, "contact")]
-    guards = [(None, delta), (-delta, force), (-force, None)]
-    return _Element(axle, "tyre", a, b, branches, guards, 2)
-
-
 def assemble(vehicle):
     """Assemble ``vehicle`` into the kernel's tables.
 
@@ -241,7 +130,7 @@ def assemble(vehicle):
     loads ``P_i = g (m_corner,i + mu_i)``. Bump stops act on the suspension
     deflection. The observers are the body heave at each axle.
     """
-    from .wheel import STANDARD_GRAVITY
+    from halfcar.model.wheel import STANDARD_GRAVITY
 
     wheels = (vehicle.front.wheel, vehicle.rear.wheel)
     four = wheels[0] is not None  # a Vehicle has wheels on both axles or neither
@@ -258,9 +147,9 @@ def assemble(vehicle):
             a[2 + i] = -1.0
         else:
             b[i] = -1.0
-        elements.append(_suspension_element(axle, susp, a, b, size, nq))
+        elements.append(parts.suspension_element(axle, susp, a, b, size, nq))
         if susp.bump_stop is not None:
-            elements.append(_bump_stop_element(axle, susp.bump_stop, a, b, size, nq))
+            elements.append(parts.bump_stop_element(axle, susp.bump_stop, a, b, size, nq))
     if four:
         corner = (vehicle.front_mass, vehicle.rear_mass)
         for i, (axle, wheel) in enumerate(zip(("front", "rear"), wheels)):
@@ -270,7 +159,7 @@ def assemble(vehicle):
             a[2 + i] = 1.0
             b[i] = -1.0
             load = STANDARD_GRAVITY * (corner[i] + wheel.mass)
-            elements.append(_tyre_element(axle, wheel, load, a, b, size, nq))
+            elements.append(parts.tyre_element(axle, wheel, load, a, b, size, nq))
     ne = len(elements)
     nb = max(len(el.branches) for el in elements)
     n_branch = np.array([len(el.branches) for el in elements], dtype=np.int64)

@@ -14,15 +14,15 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from . import _validate as check
-from .assembly import assemble_half_car, metric_observers
-from .core import metrics as core_metrics
-from .core import sweep as kernel
-from .damper import Damper
-from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
-from .road import Road, _segments, schedule
-from .simulation import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
-from .vehicle import Vehicle
+from halfcar.base import validate
+from halfcar.simulation.assembly import assemble_half_car, metric_observers
+from halfcar.core import metrics as core_metrics
+from halfcar.core import sweep as kernel
+from halfcar.model.damper import Damper
+from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
+from halfcar.model.road import Road, _segments, schedule
+from halfcar.simulation.simulator import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
+from halfcar.model.vehicle import Vehicle
 
 #: Names of the sweep metrics, in the kernel's column order.
 METRICS = ("sync_height_error", "sync_time_error", "residual_pitch_rms",
@@ -287,25 +287,25 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0,
     -------
     SweepResult
     """
-    check.instance("vehicle", vehicle, Vehicle)
-    check.instance("road", road, Road)
-    speeds = check.real_array("speeds", speeds, "m/s")
-    ratios = check.real_array("stiffness_ratios", stiffness_ratios, "")
+    validate.instance("vehicle", vehicle, Vehicle)
+    validate.instance("road", road, Road)
+    speeds = validate.real_array("speeds", speeds, "m/s")
+    ratios = validate.real_array("stiffness_ratios", stiffness_ratios, "")
     for name, arr, unit in (("speeds", speeds, "m/s"), ("stiffness_ratios", ratios, "")):
         if arr.size == 0 or np.any(arr <= 0.0):
             raise ValueError(f"{name}: must be a non-empty array of numbers > 0 ({unit or '-'})")
-    duration = check.real("duration", duration, "s", gt=0.0)
+    duration = validate.real("duration", duration, "s", gt=0.0)
     for v in (float(speeds.min()), float(speeds.max())):
         schedule(road, v, vehicle.wheelbase, duration)  # rates and times finite at every speed
-    event_window = check.real("event_window", event_window, "s", gt=0.0)
-    residual_window = check.real("residual_window", residual_window, "s", gt=0.0)
-    peak_band = check.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
+    event_window = validate.real("event_window", event_window, "s", gt=0.0)
+    residual_window = validate.real("residual_window", residual_window, "s", gt=0.0)
+    peak_band = validate.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
     name, values = None, np.array([math.nan])
     if third is not None:
         name, values = third
         if name not in THIRD_AXES:
             raise ValueError(f"third axis = {name!r}: allowed {', '.join(THIRD_AXES)}")
-        values = check.real_array(f"third axis {name}", values, "")
+        values = validate.real_array(f"third axis {name}", values, "")
         if values.size == 0:
             raise ValueError(f"third axis {name}: needs at least one value")
     cars = [design(vehicle, k, name, value, keep_damping_ratio)

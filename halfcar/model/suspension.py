@@ -3,9 +3,10 @@
 import math
 from dataclasses import dataclass
 
-from . import _validate as check
-from .damper import Damper, MultiSlopeDamper
-from .wheel import BumpStop, Wheel
+from halfcar.base import validate
+from halfcar.model.damper import Damper, MultiSlopeDamper
+from halfcar.model.bump_stop import BumpStop
+from halfcar.model.wheel import Wheel
 
 
 @dataclass(frozen=True)
@@ -31,13 +32,13 @@ class Suspension:
     bump_stop: BumpStop = None
 
     def __post_init__(self):
-        object.__setattr__(self, "stiffness", check.real(
+        object.__setattr__(self, "stiffness", validate.real(
             "Suspension.stiffness", self.stiffness, "N/m", gt=0.0))
-        check.instance("Suspension.damper", self.damper, (Damper, MultiSlopeDamper))
+        validate.instance("Suspension.damper", self.damper, (Damper, MultiSlopeDamper))
         if self.wheel is not None:
-            check.instance("Suspension.wheel", self.wheel, Wheel)
+            validate.instance("Suspension.wheel", self.wheel, Wheel)
         if self.bump_stop is not None:
-            check.instance("Suspension.bump_stop", self.bump_stop, BumpStop)
+            validate.instance("Suspension.bump_stop", self.bump_stop, BumpStop)
 
     @classmethod
     def from_ride(cls, frequency, damping_ratio, corner_mass, compression_ratio=1.0):
@@ -57,10 +58,10 @@ class Suspension:
             ``c_comp / c_ext`` (-), >= 0: 1 a linear damper (default),
             0 the ideal nonlinear damper.
         """
-        f = check.real("frequency", frequency, "Hz", gt=0.0)
-        zeta = check.real("damping_ratio", damping_ratio, "", ge=0.0)
-        m = check.real("corner_mass", corner_mass, "kg", gt=0.0)
-        ratio = check.real("compression_ratio", compression_ratio, "", ge=0.0)
+        f = validate.real("frequency", frequency, "Hz", gt=0.0)
+        zeta = validate.real("damping_ratio", damping_ratio, "", ge=0.0)
+        m = validate.real("corner_mass", corner_mass, "kg", gt=0.0)
+        ratio = validate.real("compression_ratio", compression_ratio, "", ge=0.0)
         k = m * (2.0 * math.pi * f) ** 2
         c = 2.0 * zeta * math.sqrt(k * m)
         return cls(k, Damper(c, ratio * c))

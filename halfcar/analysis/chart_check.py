@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chart import stiffness_ratio as chart_ratio
-from .damper import Damper
-from .sweep import design, run_designs
+from halfcar.analysis.chart import stiffness_ratio as chart_ratio
+from halfcar.model.damper import Damper
+from halfcar.analysis.sweep import design, run_designs
 
 #: Designs compared with the chart at each speed.
 DESIGNS = ("chart", "olley", "equal", "chart_linear")

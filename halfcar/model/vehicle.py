@@ -4,9 +4,9 @@ import math
 from dataclasses import dataclass
 import numpy as np
 
-from . import _validate as check
-from .modes import Mode, modes
-from .suspension import Suspension
+from halfcar.base import validate
+from halfcar.model.modes import modes
+from halfcar.model.suspension import Suspension
 
 
 #: Largest static tyre deflection (m): beyond, it is not a tyre (and the
@@ -16,16 +16,16 @@ MAX_TYRE_DEFLECTION = 1.0
 
 def corner_masses(mass, a1, a2):
     """Front and rear corner masses ``(m a2 / l, m a1 / l)`` (kg)."""
-    m = check.real("mass", mass, "kg", gt=0.0)
-    a1 = check.real("a1", a1, "m", gt=0.0)
-    a2 = check.real("a2", a2, "m", gt=0.0)
+    m = validate.real("mass", mass, "kg", gt=0.0)
+    a1 = validate.real("a1", a1, "m", gt=0.0)
+    a2 = validate.real("a2", a2, "m", gt=0.0)
     if not 1e-12 <= a1 / a2 <= 1e12:
-        raise ValueError(f"a1 = {check.plain(a1)} m, a2 = {check.plain(a2)} m: out of "
+        raise ValueError(f"a1 = {validate.plain(a1)} m, a2 = {validate.plain(a2)} m: out of "
                          "proportion (allowed a1 / a2 between 1e-12 and 1e12)")
     front, rear = m * a2 / (a1 + a2), m * a1 / (a1 + a2)
     if not (front > 1e-300 and rear > 1e-300 and math.isfinite(a1 + a2)):
-        raise ValueError(f"mass = {check.plain(m)} kg, a1 = {check.plain(a1)} m, a2 = "
-                         f"{check.plain(a2)} m: the corner masses leave float64")
+        raise ValueError(f"mass = {validate.plain(m)} kg, a1 = {validate.plain(a1)} m, a2 = "
+                         f"{validate.plain(a2)} m: the corner masses leave float64")
     return front, rear
 
 
@@ -68,11 +68,11 @@ class Vehicle:
     def __init__(self, mass, a1, a2, front, rear, pitch_radius=None,
                  pitch_inertia=None, dynamic_index=None):
         set_ = object.__setattr__
-        set_(self, "mass", check.real("Vehicle.mass", mass, "kg", gt=0.0))
-        set_(self, "a1", check.real("Vehicle.a1", a1, "m", gt=0.0))
-        set_(self, "a2", check.real("Vehicle.a2", a2, "m", gt=0.0))
-        set_(self, "front", check.instance("Vehicle.front", front, Suspension))
-        set_(self, "rear", check.instance("Vehicle.rear", rear, Suspension))
+        set_(self, "mass", validate.real("Vehicle.mass", mass, "kg", gt=0.0))
+        set_(self, "a1", validate.real("Vehicle.a1", a1, "m", gt=0.0))
+        set_(self, "a2", validate.real("Vehicle.a2", a2, "m", gt=0.0))
+        set_(self, "front", validate.instance("Vehicle.front", front, Suspension))
+        set_(self, "rear", validate.instance("Vehicle.rear", rear, Suspension))
         given = [name for name, v in (("pitch_radius", pitch_radius),
                                       ("pitch_inertia", pitch_inertia),
                                       ("dynamic_index", dynamic_index))
@@ -83,14 +83,14 @@ class Vehicle:
                 f"(kg m^2), dynamic_index (-); got {len(given)}"
                 + (f" ({', '.join(given)})" if given else ""))
         if pitch_radius is not None:
-            r = check.real("Vehicle.pitch_radius", pitch_radius, "m", gt=0.0)
+            r = validate.real("Vehicle.pitch_radius", pitch_radius, "m", gt=0.0)
             di = r * r / (self.a1 * self.a2)
         elif pitch_inertia is not None:
-            inertia = check.real("Vehicle.pitch_inertia", pitch_inertia,
+            inertia = validate.real("Vehicle.pitch_inertia", pitch_inertia,
                                  "kg m^2", gt=0.0)
             di = inertia / (self.mass * self.a1 * self.a2)
         else:
-            di = check.real("Vehicle.dynamic_index", dynamic_index, "", gt=0.0)
+            di = validate.real("Vehicle.dynamic_index", dynamic_index, "", gt=0.0)
         set_(self, "dynamic_index", di)
         if (front.wheel is None) != (rear.wheel is None):
             raise ValueError("Vehicle: give a Wheel on both suspensions (the 4-DOF car) "
@@ -113,26 +113,26 @@ class Vehicle:
         except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
             sound = False
         if sound and self.has_wheels:
-            from .wheel import STANDARD_GRAVITY
+            from halfcar.model.wheel import STANDARD_GRAVITY
 
             masses = np.concatenate([values, [self.front.wheel.mass, self.rear.wheel.mass]])
             if not masses.min() > 1e-12 * masses.max():
                 raise ValueError(
-                    f"Vehicle: wheel masses {check.plain(self.front.wheel.mass)} and "
-                    f"{check.plain(self.rear.wheel.mass)} kg against a body of "
-                    f"{check.plain(self.mass)} kg: out of proportion (allowed within 1e12)")
+                    f"Vehicle: wheel masses {validate.plain(self.front.wheel.mass)} and "
+                    f"{validate.plain(self.rear.wheel.mass)} kg against a body of "
+                    f"{validate.plain(self.mass)} kg: out of proportion (allowed within 1e12)")
             for axle, s, corner in (("front", self.front, self.front_mass),
                                     ("rear", self.rear, self.rear_mass)):
                 deflection = STANDARD_GRAVITY * (corner + s.wheel.mass) / s.wheel.tire_stiffness
                 if not deflection <= MAX_TYRE_DEFLECTION:
                     raise ValueError(
-                        f"Vehicle: the {axle} tyre ({check.plain(s.wheel.tire_stiffness)} N/m) "
+                        f"Vehicle: the {axle} tyre ({validate.plain(s.wheel.tire_stiffness)} N/m) "
                         f"is compressed {deflection:.3g} m by its static load: allowed up to "
                         f"{MAX_TYRE_DEFLECTION:g} m (a stiffer tyre or lighter wheel)")
         if not sound:
             raise ValueError(
-                f"Vehicle: mass = {check.plain(self.mass)} kg, a1 = {check.plain(self.a1)} m, "
-                f"a2 = {check.plain(self.a2)} m, dynamic index = {check.plain(self.dynamic_index)}: "
+                f"Vehicle: mass = {validate.plain(self.mass)} kg, a1 = {validate.plain(self.a1)} m, "
+                f"a2 = {validate.plain(self.a2)} m, dynamic index = {validate.plain(self.dynamic_index)}: "
                 "the mass matrix is not finite and positive definite in float64 (the "
                 "numbers are out of proportion); allowed: a car whose masses, lengths and "
                 "pitch inertia are within 1e12 of one another")

@@ -34,7 +34,7 @@ import math
 import numpy as np
 from scipy import signal
 
-from . import _validate as check
+from halfcar.base import validate
 
 #: ISO 2631-1 Table A.1 / ISO 8041 Table 3 (Hz and -). ``None``: no upward step.
 WEIGHTINGS = {
@@ -128,7 +128,7 @@ def weighting_response(name, f):
 
 def _sample_rate(name, fs):
     f2 = _params(name)["f2"]
-    return check.real("fs", fs, "Hz", gt=2 * f2)
+    return validate.real("fs", fs, "Hz", gt=2 * f2)
 
 
 def weighting_filter(name, fs):
@@ -174,7 +174,7 @@ def weighting_filter(name, fs):
 def _signal(a, fs, name, unit):
     """Validated (signal, fs) pair; ``a`` must have at least one sample."""
     fs = _sample_rate(name, fs)
-    arr = check.real_array("a", a, unit)
+    arr = validate.real_array("a", a, unit)
     if arr.size == 0:
         raise ValueError(f"a: must have at least one sample ({unit}), got none")
     return arr, fs
@@ -186,7 +186,7 @@ def _unit(name):
 
 def _skip(skip, a, fs):
     """Index of the first sample kept after discarding ``skip`` seconds."""
-    skip = check.real("skip", skip, "s", ge=0)
+    skip = validate.real("skip", skip, "s", ge=0)
     start = int(math.ceil(skip * fs - 1e-9))
     if start >= a.size:
         raise ValueError(f"skip = {skip!r} s: must be shorter than the record "
@@ -285,7 +285,7 @@ def comfort_band(a_w_rms):
     list of str
         The matching labels, from least to most uncomfortable (one or two).
     """
-    x = check.real("a_w_rms", a_w_rms, "m/s^2", ge=0)
+    x = validate.real("a_w_rms", a_w_rms, "m/s^2", ge=0)
     labels = []
     for label, lower, upper in COMFORT_BANDS:
         if lower is None:

@@ -47,7 +47,7 @@ def provenance():
     import numba
     import scipy
 
-    from . import __version__
+    from halfcar import __version__
 
     return {
         "halfcar_version": __version__, "numpy_version": np.__version__,
@@ -58,7 +58,7 @@ def provenance():
 
 def run_parameters(vehicle, road, speed, duration, dt):
     """Every resolved parameter of a run, SI, as stored in a results file."""
-    from .road import Profile
+    from halfcar.model.road import Profile
 
     if isinstance(road, Profile):
         road_p = {"type": "profile", "points": len(road.distance)}
@@ -124,10 +124,10 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
     touches an existing one; of two writers of one path one wins, the
     other gets :class:`~halfcar.publish.OutputExists`.
     """
-    from . import _validate as check
+    from halfcar.base import validate
 
     for name, *_ in runs:
-        check.name("case name", name, "an HDF5 group name")
+        validate.name("case name", name, "an HDF5 group name")
     with _atomic_file(path, force, scenario_text, scenario_name) as f:
         cases = f.create_group("cases")
         for name, res, params, metrics in runs:
@@ -142,7 +142,7 @@ def _atomic_file(path, force, scenario_text, scenario_name, kind="runs"):
     without ``force``, and never half-written)."""
     import h5py
 
-    from .publish import ResultSet
+    from halfcar.io.publish import ResultSet
 
     with ResultSet(path, force=force, with_figures=False) as out:
         with h5py.File(out.file, "w") as f:
@@ -220,10 +220,10 @@ def read_results(path):
     """Read a results file written by :func:`write_results`."""
     import h5py
 
-    from .metrics import FlatRideMetrics
-    from .result import Extrema, SimulationResult, SwitchEvent
-    from .road import Bump, Profile, Ramp, Step
-    from .vehicle import Vehicle
+    from halfcar.analysis.flat_ride import FlatRideMetrics
+    from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
+    from halfcar.model.road import Bump, Profile, Ramp, Step
+    from halfcar.model.vehicle import Vehicle
 
     path = Path(path)
     with h5py.File(path, "r") as f:
@@ -280,9 +280,10 @@ def read_results(path):
 
 def _suspension(params, axle):
     """A suspension rebuilt from the stored parameters."""
-    from .damper import Damper, MultiSlopeDamper
-    from .suspension import Suspension
-    from .wheel import BumpStop, Wheel
+    from halfcar.model.damper import Damper, MultiSlopeDamper
+    from halfcar.model.suspension import Suspension
+    from halfcar.model.bump_stop import BumpStop
+    from halfcar.model.wheel import Wheel
 
     if f"{axle}_damper" in params:
         damper = MultiSlopeDamper(**params[f"{axle}_damper"])
@@ -349,10 +350,10 @@ def read_sweep(path):
     """
     import h5py
 
-    from .check import ChartCheck
-    from .road import Profile
-    from .sweep import SweepResult
-    from .vehicle import Vehicle
+    from halfcar.analysis.chart_check import ChartCheck
+    from halfcar.model.road import Profile
+    from halfcar.analysis.sweep import SweepResult
+    from halfcar.model.vehicle import Vehicle
 
     path = Path(path)
     with h5py.File(path, "r") as f:

@@ -248,7 +248,7 @@ def chart_figures(folder, spec, note):
     for each ``epsilon``) and ``design-chart.png`` (``k`` over ``(tau, eps)``
     with the street-car box and the passive example point).
     """
-    from .chart import min_speed, stiffness_ratio
+    from halfcar.analysis.chart import min_speed, stiffness_ratio
 
     plt = _pyplot()
     folder = Path(folder)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _validate as check
+from halfcar.base import validate
 
 
 #: Steepest road slope allowed (m/m): steeper is a jump, and should be one
@@ -116,8 +116,8 @@ class Profile(Road):
     height: np.ndarray
 
     def __post_init__(self):
-        s = check.real_array("Profile.distance", self.distance, "m")
-        h = check.real_array("Profile.height", self.height, "m")
+        s = validate.real_array("Profile.distance", self.distance, "m")
+        h = validate.real_array("Profile.height", self.height, "m")
         if s.size == 0:
             raise ValueError("Profile.distance: needs at least one point (m)")
         if s.shape != h.shape:
@@ -158,9 +158,9 @@ class Step(Road):
     at: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "height", check.real("Step.height", self.height, "m",
+        object.__setattr__(self, "height", validate.real("Step.height", self.height, "m",
                                                       ge=-MAX_HEIGHT, le=MAX_HEIGHT))
-        object.__setattr__(self, "at", check.real("Step.at", self.at, "m"))
+        object.__setattr__(self, "at", validate.real("Step.at", self.at, "m"))
 
     def points(self):
         return np.array([self.at, self.at]), np.array([0.0, self.height])
@@ -175,10 +175,10 @@ class Ramp(Road):
     at: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "height", check.real("Ramp.height", self.height, "m"))
-        object.__setattr__(self, "length", check.real(
+        object.__setattr__(self, "height", validate.real("Ramp.height", self.height, "m"))
+        object.__setattr__(self, "length", validate.real(
             "Ramp.length", self.length, "m", gt=0.0))
-        object.__setattr__(self, "at", check.real("Ramp.at", self.at, "m"))
+        object.__setattr__(self, "at", validate.real("Ramp.at", self.at, "m"))
         check_slopes("Ramp", *self.points())
 
     def points(self):
@@ -212,11 +212,11 @@ class Bump(Road):
     segments: int = 256
 
     def __post_init__(self):
-        object.__setattr__(self, "height", check.real("Bump.height", self.height, "m"))
-        object.__setattr__(self, "length", check.real(
+        object.__setattr__(self, "height", validate.real("Bump.height", self.height, "m"))
+        object.__setattr__(self, "length", validate.real(
             "Bump.length", self.length, "m", gt=0.0))
-        object.__setattr__(self, "at", check.real("Bump.at", self.at, "m"))
-        object.__setattr__(self, "segments", check.integer(
+        object.__setattr__(self, "at", validate.real("Bump.at", self.at, "m"))
+        object.__setattr__(self, "segments", validate.integer(
             "Bump.segments", self.segments, ge=2))
         check_slopes("Bump", *self.points())
 
@@ -285,14 +285,14 @@ def schedule(road, speed, wheelbase, duration):
     duration : float
         Last time of interest (s).
     """
-    from .core.schedule import road_schedule
+    from halfcar.core.schedule import road_schedule
 
     keys, left, right, slope_after, _ = _segments(*road.points())
     with np.errstate(over="ignore", invalid="ignore"):
         steepest = float(np.max(np.abs(slope_after)) * speed) if keys.size else 0.0
         last = float((keys[-1] + wheelbase) / speed) if keys.size else 0.0
     if not (math.isfinite(steepest) and math.isfinite(last)):
-        raise ValueError(f"speed = {check.plain(speed)} m/s: the road's rates or times at "
+        raise ValueError(f"speed = {validate.plain(speed)} m/s: the road's rates or times at "
                          "this speed leave float64 (allowed: a speed that keeps them finite)")
     # Breakpoints closer in time than the integrator's resolution (1e-12 of the
     # run) cannot be told apart: the road would be crossed faster than time
@@ -302,7 +302,7 @@ def schedule(road, speed, wheelbase, duration):
         shortest = float(np.min(gaps))
         if shortest / speed < 1e-12 * duration:
             raise ValueError(
-                f"speed = {check.plain(speed)} m/s: the road's shortest segment "
+                f"speed = {validate.plain(speed)} m/s: the road's shortest segment "
                 f"({shortest:.3g} m) is crossed in {shortest / speed:.3g} s, below the time "
                 f"resolution of a {duration:g} s run (1e-12 of it); allowed: a slower speed "
                 "or a coarser road")

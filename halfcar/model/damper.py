@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validate as check
+from halfcar.base import validate
 
 
 @dataclass(frozen=True)
@@ -26,21 +26,21 @@ class Damper:
     compression: float
 
     def __post_init__(self):
-        object.__setattr__(self, "extension", check.real(
+        object.__setattr__(self, "extension", validate.real(
             "Damper.extension", self.extension, "N s/m", ge=0.0))
-        object.__setattr__(self, "compression", check.real(
+        object.__setattr__(self, "compression", validate.real(
             "Damper.compression", self.compression, "N s/m", ge=0.0))
 
     @classmethod
     def linear(cls, c):
         """The same coefficient ``c`` (N s/m) in both directions."""
-        c = check.real("Damper.linear(c)", c, "N s/m", ge=0.0)
+        c = validate.real("Damper.linear(c)", c, "N s/m", ge=0.0)
         return cls(c, c)
 
     @classmethod
     def ideal(cls, c):
         """The paper's ideal nonlinear damper: ``c`` (N s/m) in extension only."""
-        return cls(check.real("Damper.ideal(c)", c, "N s/m", ge=0.0), 0.0)
+        return cls(validate.real("Damper.ideal(c)", c, "N s/m", ge=0.0), 0.0)
 
     @classmethod
     def bilinear(cls, extension, compression):
@@ -112,9 +112,9 @@ class MultiSlopeDamper:
 
     def __post_init__(self):
         for side in ("extension", "compression"):
-            slopes = tuple(check.real(f"MultiSlopeDamper.{side}_slopes[{i}]", c, "N s/m", ge=0.0)
+            slopes = tuple(validate.real(f"MultiSlopeDamper.{side}_slopes[{i}]", c, "N s/m", ge=0.0)
                            for i, c in enumerate(getattr(self, f"{side}_slopes")))
-            knees = tuple(check.real(f"MultiSlopeDamper.{side}_knees[{i}]", v, "m/s", gt=0.0)
+            knees = tuple(validate.real(f"MultiSlopeDamper.{side}_knees[{i}]", v, "m/s", gt=0.0)
                           for i, v in enumerate(getattr(self, f"{side}_knees")))
             if not slopes:
                 raise ValueError(f"MultiSlopeDamper.{side}_slopes: needs at least one slope (N s/m)")

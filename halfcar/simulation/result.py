@@ -202,7 +202,7 @@ class SimulationResult:
     def metrics(self, residual_window=2.0, event_window=2.0, peak_band=0.0):
         """The flat-ride metrics of this run, exact and independent of ``dt``
         (:func:`halfcar.metrics.flat_ride_metrics`)."""
-        from .metrics import flat_ride_metrics
+        from halfcar.analysis.flat_ride import flat_ride_metrics
 
         return flat_ride_metrics(self, residual_window, event_window, peak_band)
 
@@ -211,7 +211,7 @@ class SimulationResult:
 
         Returns the matplotlib figure; with ``path``, also writes it as PNG.
         """
-        from .plots import _save, response_figure
+        from halfcar.io.plots import _save, response_figure
 
         fig = response_figure({"run": self}, {"run": self.metrics()}, title)
         if path is not None:
@@ -220,7 +220,7 @@ class SimulationResult:
 
     def to_hdf5(self, path, force=False, name="run"):
         """Write this run alone to an HDF5 results file (:mod:`halfcar.results`)."""
-        from .results import run_parameters, write_results
+        from halfcar.io.hdf5 import run_parameters, write_results
 
         params = run_parameters(self.vehicle, self.road, self.speed, self.duration, self.dt)
         return write_results(path, "", name, [(name, self, params, self.metrics())],

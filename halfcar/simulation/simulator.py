@@ -1,21 +1,20 @@
 """``simulate()``: validate, assemble, run the kernel, name the results."""
 
-import math
 from functools import lru_cache
 
 import numpy as np
 
-from . import _validate as check
-from .assembly import assemble_half_car, metric_observers
-from .core import status as st
-from .core import metrics as mt
-from .core.outputs import reconstruct
-from .core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
-from .core.regime import new_cache_buffers
-from .errors import SimulationError
-from .result import Extrema, SimulationResult, SwitchEvent
-from .road import Road, schedule
-from .vehicle import Vehicle
+from halfcar.base import validate
+from halfcar.simulation.assembly import assemble_half_car, metric_observers
+from halfcar.core import status as st
+from halfcar.core import metrics as mt
+from halfcar.core.outputs import reconstruct
+from halfcar.core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
+from halfcar.core.regime import new_cache_buffers
+from halfcar.base.errors import SimulationError
+from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
+from halfcar.model.road import Road, schedule
+from halfcar.model.vehicle import Vehicle
 
 #: Longest bracket (guards tested only at its ends), as a fraction of the
 #: regime's shortest period: DESIGN.md §4 "no missed events".
@@ -218,14 +217,14 @@ def simulate(vehicle, road, speed, duration, dt):
     SimulationError
         The integrator stopped (an internal limit; a valid car never does).
     """
-    check.instance("vehicle", vehicle, Vehicle)
-    check.instance("road", road, Road)
-    speed = check.real("speed", speed, "m/s", gt=0.0)
-    duration = check.real("duration", duration, "s", gt=0.0)
-    dt = check.real("dt", dt, "s", gt=0.0)
+    validate.instance("vehicle", vehicle, Vehicle)
+    validate.instance("road", road, Road)
+    speed = validate.real("speed", speed, "m/s", gt=0.0)
+    duration = validate.real("duration", duration, "s", gt=0.0)
+    dt = validate.real("dt", dt, "s", gt=0.0)
     if dt > duration:
         raise ValueError(f"dt = {dt!r} s: must be <= duration ({duration!r} s)")
-    n_out = check.grid_steps(duration, dt) + 1
+    n_out = validate.grid_steps(duration, dt) + 1
     asm = _assemble(vehicle)
     sched = _schedule(road, speed, vehicle.wheelbase, (n_out - 1) * dt)
     state, branch_start, (ev_t, ev_elem, ev_branch), ex = run_kernel(

@@ -9,8 +9,8 @@ extension and compression; tyres in contact; bump stops free).
 
 import numpy as np
 
-from . import _validate as check
-from .assembly import assemble
+from halfcar.base import validate
+from halfcar.simulation.assembly import assemble
 
 
 def _linear_tables(asm, damping):
@@ -46,10 +46,10 @@ def frequency_response(vehicle, frequency, speed, seat_position=None, damping="e
         m), ``seat_acceleration`` (m/s^2 per m), and with wheels ``wheel_front``,
         ``wheel_rear``.
     """
-    f = check.real_array("frequency", np.atleast_1d(frequency), "Hz")
+    f = validate.real_array("frequency", np.atleast_1d(frequency), "Hz")
     if np.any(f <= 0.0):
         raise ValueError("frequency: must be > 0 (Hz)")
-    speed = check.real("speed", speed, "m/s", gt=0.0)
+    speed = validate.real("speed", speed, "m/s", gt=0.0)
     if damping not in ("extension", "mean"):
         raise ValueError(f"damping = {damping!r}: allowed 'extension', 'mean'")
     asm = assemble(vehicle)
@@ -61,7 +61,7 @@ def frequency_response(vehicle, frequency, speed, seat_position=None, damping="e
     Cy = (a.T * c) @ b
     M = np.linalg.inv(asm.minv)
     l = vehicle.wheelbase
-    p = vehicle.a1 if seat_position is None else check.real("seat_position", seat_position, "m")
+    p = vehicle.a1 if seat_position is None else validate.real("seat_position", seat_position, "m")
     out = {key: np.empty(f.size, dtype=complex) for key in
            ("front", "rear", "bounce", "pitch", "seat_acceleration")}
     if asm.n_coordinates == 4:

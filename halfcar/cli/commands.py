@@ -1,51 +1,21 @@
-"""The ``halfcar`` command: run, check, sweep, chart, drive and plot.
+"""The commands of ``halfcar``: each validates all it needs first
+(:func:`halfcar.cli.preflight.prepare`), then computes, then writes its
+result set aside and publishes it whole (:mod:`halfcar.io.publish`), then
+prints."""
 
-Exit codes: 0 success; 2 a problem with what was given (a scenario key:
-``FILE: key.path: what is wrong (got VALUE UNIT, allowed ...)``; an option;
-an output path or the environment: the path and the OS reason); 1 only for a
-bug in halfcar ("internal error", with a hint to report it); 130 and 143
-after SIGINT and SIGTERM (temporaries removed, one line printed). A closed
-output pipe (``halfcar check X | head``) ends quietly.
-
-Every command validates all it needs first (:func:`halfcar.preflight.prepare`,
-which ``check`` runs too), then computes, then writes its result set aside
-and publishes it whole (:mod:`halfcar.publish`).
-"""
-
-import argparse
 import math
-import os
-import signal
-import sys
 from pathlib import Path
 
-from .errors import SimulationError
-from .preflight import DEFAULT_MAX_GB, prepare
-from .publish import OutputError, ResultSet
-from .scenario import ScenarioError
+from halfcar.cli import signals
+from halfcar.cli.preflight import DEFAULT_MAX_GB, prepare
+from halfcar.io.publish import OutputError, ResultSet
+from halfcar.io.scenario import ScenarioError
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-EXIT_SIGINT, EXIT_SIGTERM = 130, 143
+EXIT_OK = 0
 
 
-class _BadInput(Exception):
+class BadInput(Exception):
     """A problem with what the user gave: printed without a traceback, exit 2."""
-
-
-class _Signalled(BaseException):
-    """SIGINT or SIGTERM arrived (a BaseException: no ``except Exception``
-    swallows it, and every ``with`` block on the way cleans up)."""
-
-    def __init__(self, signum):
-        super().__init__(signum)
-        self.signum = signum
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        self.print_usage(sys.stderr)
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        sys.exit(EXIT_BAD_INPUT)
 
 
 def _plan(args, command):
@@ -54,7 +24,7 @@ def _plan(args, command):
                        output=getattr(args, "output", None), force=getattr(args, "force", False),
                        max_gb=getattr(args, "max_gb", DEFAULT_MAX_GB))
     except (ScenarioError, OutputError, ValueError) as err:
-        raise _BadInput(str(err)) from None
+        raise BadInput(str(err)) from None
 
 
 def _fmt(x, spec=".4g"):
@@ -79,6 +49,7 @@ def _undefined_notes(name, metrics):
 
 
 def _published(out, plan):
+    signals.stop_if_signalled()
     out.publish()
     lines = [f"wrote {plan.results}"] if plan.results else []
     if plan.figures is not None:
@@ -87,15 +58,16 @@ def _published(out, plan):
 
 
 def cmd_run(args):
-    from .metrics import flat_ride_metrics
-    from .plots import scenario_figures
-    from .results import write_results
-    from .simulation import simulate
+    from halfcar.analysis.flat_ride import flat_ride_metrics
+    from halfcar.io.plots import scenario_figures
+    from halfcar.io.hdf5 import write_results
+    from halfcar.simulation.simulator import simulate
 
     plan = _plan(args, "run")
     scenario = plan.scenario
     runs, cases, metrics = [], {}, {}
     for case in scenario.cases:
+        signals.stop_if_signalled()
         res = simulate(case.vehicle, case.road, case.speed, case.duration, case.dt)
         m = flat_ride_metrics(res, case.residual_window, case.event_window, case.peak_band)
         runs.append((case.name, res, case.parameters, m))
@@ -103,7 +75,7 @@ def cmd_run(args):
         metrics[case.name] = m
     comforts = []
     if any(case.seat_position is not None for case in scenario.cases):
-        from .comfort import comfort
+        from halfcar.analysis.comfort import comfort
 
         comforts = [(case, comfort(cases[case.name], case.seat_position))
                     for case in scenario.cases if case.seat_position is not None]
@@ -141,10 +113,10 @@ def cmd_run(args):
 
 
 def cmd_sweep(args):
-    from .check import check_chart, check_table
-    from .plots import sweep_figures
-    from .results import write_sweep
-    from .sweep import sweep
+    from halfcar.analysis.chart_check import check_chart, check_table
+    from halfcar.io.plots import sweep_figures
+    from halfcar.io.hdf5 import write_sweep
+    from halfcar.analysis.sweep import sweep
 
     plan = _plan(args, "sweep")
     scenario, spec = plan.scenario, plan.sweep
@@ -169,8 +141,8 @@ def cmd_sweep(args):
 
 
 def cmd_chart(args):
-    from .chart import stiffness_ratio
-    from .plots import chart_figures
+    from halfcar.analysis.chart import stiffness_ratio
+    from halfcar.io.plots import chart_figures
 
     plan = _plan(args, "chart")
     spec = plan.chart
@@ -190,9 +162,9 @@ def cmd_chart(args):
 
 
 def cmd_drive(args):
-    from .drive import CARS, drive
-    from .plots import _save, drive_figure
-    from .results import run_parameters, write_results
+    from halfcar.analysis.drive import CARS, drive
+    from halfcar.io.plots import _save, drive_figure
+    from halfcar.io.hdf5 import run_parameters, write_results
 
     plan = _plan(args, "drive")
     scenario, spec = plan.scenario, plan.drive
@@ -264,7 +236,7 @@ def _print_cases(scenario):
                   f"damper {s.damper.kind} ext {s.damper.extension:.5g} / comp "
                   f"{s.damper.compression:.5g} N s/m, zeta = {z:.4g}")
         print(f"  stiffness ratio k2/k1 = {v.stiffness_ratio:.4g}")
-        from .wheel import STANDARD_GRAVITY
+        from halfcar.model.wheel import STANDARD_GRAVITY
 
         for axle, s, m in (("front", v.front, v.front_mass), ("rear", v.rear, v.rear_mass)):
             if s.wheel is not None:
@@ -314,12 +286,12 @@ def _print_cases(scenario):
 def cmd_plot(args):
     import h5py
 
-    from .plots import scenario_figures, sweep_figures
-    from .results import read_results, read_sweep
+    from halfcar.io.plots import scenario_figures, sweep_figures
+    from halfcar.io.hdf5 import read_results, read_sweep
 
     path = Path(args.results)
     if not path.is_file():
-        raise _BadInput(f"{path}: no such results file")
+        raise BadInput(f"{path}: no such results file")
     # The set's own figure folder is redrawn in place (replaced whole);
     # another folder is refused if it exists, unless --force.
     own = path.suffix == ".h5" and not args.output
@@ -333,144 +305,20 @@ def cmd_plot(args):
         else:
             data = read_results(path)
     except (OSError, KeyError, ValueError) as err:
-        raise _BadInput(f"{path}: cannot read results: {err}") from None
+        raise BadInput(f"{path}: cannot read results: {err}") from None
     try:
         out_set = ResultSet(None, folder, force=own or args.force)
     except OutputError as err:
-        raise _BadInput(str(err)) from None
+        raise BadInput(str(err)) from None
     with out_set as out:
         if kind == "sweep":
             sweep_figures(out.figures, result, check, title=name)
         else:
             scenario_figures(out.figures, data.cases, data.metrics, title=name)
+        signals.stop_if_signalled()
         out.publish()
     for p in sorted(folder.iterdir()):
         print(f"wrote {p}")
     return EXIT_OK
 
 
-def build_parser():
-    parser = _Parser(prog="halfcar", description=(
-        "Exact time-domain half-car ride simulator: Olley's flat ride, ideal "
-        "nonlinear dampers, the flat-ride design chart."))
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
-
-    def size_option(cmd):
-        cmd.add_argument("--max-gb", type=float, default=DEFAULT_MAX_GB, metavar="GB",
-                         help="refuse a scenario whose estimated memory or results exceed "
-                              f"this many GB (default {DEFAULT_MAX_GB:g})")
-
-    def writer(name, func, help, description, scenario_help="scenario file (TOML)"):
-        """A command that reads a scenario and writes a result set."""
-        cmd = sub.add_parser(name, help=help, description=description)
-        cmd.add_argument("scenario", help=scenario_help)
-        cmd.add_argument("-o", "--output", help="results file, ending in .h5 (default "
-                         "results/<name>.h5); its figures go in the folder of the same "
-                         "name without .h5")
-        cmd.add_argument("--force", action="store_true",
-                         help="replace an existing result set (once the new one is complete)")
-        size_option(cmd)
-        cmd.set_defaults(func=func)
-
-    writer("run", cmd_run, "simulate every case of a scenario file",
-           "Simulate every case; write results/<name>.h5 and figures "
-           "results/<name>/*.png; print a table.")
-    check = sub.add_parser("check", help="validate a scenario and print the derived vehicle",
-                           description="Validate a scenario file as the commands do (every "
-                           "case and table) and print each case's derived vehicle, modes "
-                           "and Olley's indicators.")
-    check.add_argument("scenario", help="scenario file (TOML)")
-    size_option(check)
-    check.set_defaults(func=cmd_check)
-    writer("sweep", cmd_sweep, "sweep speed x stiffness ratio and check the chart",
-           "Run the scenario's [sweep] grid (speed x stiffness ratio, optionally x "
-           "dynamic_index | zeta | epsilon) with in-kernel metrics, check the analytic "
-           "chart, write results/<name>.h5 and figures, print the check.",
-           "scenario file (TOML) with a [sweep] table")
-    chart = sub.add_parser("chart", help="draw the paper's design charts (Figures 4-7)",
-                           description="Draw k = k2/k1 against tau = l/v for each eps and "
-                           "zeta1, and the design chart over (tau, eps) with the street-car "
-                           "box and the passive example point.")
-    chart.add_argument("scenario", nargs="?", help="scenario with a [chart] table "
-                       "(default: the paper's settings)")
-    chart.add_argument("-o", "--output", help="folder for the figures (default results/<name>/)")
-    chart.add_argument("--force", action="store_true", help="replace an existing folder")
-    chart.set_defaults(func=cmd_chart)
-    writer("drive", cmd_drive, "smart vs passive suspension over a drive of bumps",
-           "Cross each bump of the scenario's [drive] at its own speed with the smart car "
-           "(rear stiffness from the chart for each speed) and two passive cars (chart at "
-           "the design speed; Olley's ratio); print, write results and a figure.",
-           "scenario file (TOML) with a [drive] table")
-    plot = sub.add_parser("plot", help="redraw the figures of a results file",
-                          description="Redraw the figures of a results file into its "
-                          "figure folder (replaced whole), or into -o DIR.")
-    plot.add_argument("results", help="results file (.h5)")
-    plot.add_argument("-o", "--output", help="folder for the figures (default: the set's own)")
-    plot.add_argument("--force", action="store_true", help="replace an existing -o folder")
-    plot.set_defaults(func=cmd_plot)
-    return parser
-
-
-def _on_signal(signum, frame):
-    raise _Signalled(signum)
-
-
-def _quiet_stdout():
-    """After a closed pipe: send what is left to /dev/null (Python would
-    otherwise complain once more at exit)."""
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):
-        pass
-
-
-def main(argv=None):
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    handlers = {}
-    try:
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            handlers[signum] = signal.signal(signum, _on_signal)
-    except ValueError:
-        handlers = {}  # not the main thread (an embedding program keeps its own)
-    try:
-        return args.func(args)
-    except _Signalled as sig:
-        name = "SIGINT" if sig.signum == signal.SIGINT else "SIGTERM"
-        print(f"halfcar: stopped by {name}; temporary files removed, no result set left "
-              "half-written", file=sys.stderr)
-        return EXIT_SIGINT if sig.signum == signal.SIGINT else EXIT_SIGTERM
-    except BrokenPipeError:
-        _quiet_stdout()
-        return EXIT_OK
-    except _BadInput as err:
-        print(f"halfcar: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OutputError as err:
-        print(f"halfcar: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except MemoryError:
-        print("halfcar: not enough memory for this scenario (the size guard's estimate "
-              "was too low for this machine); lower --max-gb or shorten the runs",
-              file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as err:  # the environment: a full disk, a vanished folder
-        where = f"{err.filename}: " if err.filename else ""
-        print(f"halfcar: {where}{err.strerror or err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except (Exception, SimulationError) as err:  # a bug: say so briefly, exit 1
-        if os.environ.get("HALFCAR_DEBUG"):
-            raise
-        print(f"halfcar: internal error: {type(err).__name__}: {err}\n"
-              "halfcar: this is a bug in halfcar; please report it with the command and the "
-              "scenario file (set HALFCAR_DEBUG=1 for the traceback)", file=sys.stderr)
-        return EXIT_FAILED
-    finally:
-        for signum, handler in handlers.items():
-            signal.signal(signum, handler)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -17,9 +17,9 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import _validate as check
-from .publish import OutputError, ResultSet, set_paths
-from .scenario import (ScenarioError, chart_spec, drive_spec, load_scenario, sweep_spec,
+from halfcar.base import validate
+from halfcar.io.publish import OutputError, ResultSet, set_paths
+from halfcar.io.scenario import (ScenarioError, chart_spec, drive_spec, load_scenario, sweep_spec,
                        Scenario)
 
 #: Default limit of the size guard (GB, 1e9 bytes): the larger of a run's
@@ -115,7 +115,7 @@ def _check_run(scenario, plan, command):
         if case.seat_position is not None and case.dt >= COMFORT_MAX_DT:
             _fail(scenario, prefix + "run.dt",
                   f"the [comfort] weighting needs a sample rate above 200 Hz (got dt = "
-                  f"{check.plain(case.dt)} s, {1.0 / case.dt:.4g} Hz; allowed dt < 0.005 s)")
+                  f"{validate.plain(case.dt)} s, {1.0 / case.dt:.4g} Hz; allowed dt < 0.005 s)")
         n_out = case.duration / case.dt + 1
         memory, file = _per_output_bytes(case.vehicle)
         plan.memory_bytes += n_out * memory
@@ -131,13 +131,13 @@ def _compute_guard(scenario, prefix, vehicle, duration, runs):
         _fail(scenario, prefix + "vehicle",
               f"the car's fastest motion ({fastest_rate(vehicle):.3g} rad/s) needs about "
               f"{steps:.2g} integration steps over {runs:g} run(s) of "
-              f"{check.plain(duration)} s, more than {MAX_SUB_STEPS:.0e}: check its "
+              f"{validate.plain(duration)} s, more than {MAX_SUB_STEPS:.0e}: check its "
               "stiffnesses and masses (SI units), or shorten the runs")
 
 
 def _road_at_speed(scenario, key, road, speed, vehicle, duration):
     """The road as the integrator will see it at ``speed``: rates and times finite."""
-    from .road import schedule
+    from halfcar.model.road import schedule
 
     try:
         schedule(road, speed, vehicle.wheelbase, duration)
@@ -160,7 +160,7 @@ def _check_sweep(scenario, plan):
     for z in zetas:
         if not 0.0 < z < 1.0:
             _fail(scenario, key, f"the chart check needs an underdamped front: damping ratio "
-                  f"{check.plain(float(z))} (allowed 0 < zeta < 1)")
+                  f"{validate.plain(float(z))} (allowed 0 < zeta < 1)")
     n = spec.speeds.size * spec.stiffness_ratios.size * (
         1 if spec.third is None else spec.third[1].size)
     stiffest = v.replace(rear=dataclasses.replace(
@@ -175,7 +175,7 @@ def _check_sweep(scenario, plan):
 
 
 def _check_drive(scenario, plan):
-    from .chart import stiffness_ratio
+    from halfcar.analysis.chart import stiffness_ratio
 
     spec = drive_spec(scenario)
     case = scenario.cases[0]
@@ -183,15 +183,15 @@ def _check_drive(scenario, plan):
     zeta, f1 = v.front_damping_ratio, v.front_frequency
     if not 0.0 < zeta < 1.0:
         _fail(scenario, "vehicle.front.damper", f"the smart car follows the chart, which needs "
-              f"an underdamped front: damping ratio {check.plain(zeta)} (allowed 0 < zeta < 1)")
+              f"an underdamped front: damping ratio {validate.plain(zeta)} (allowed 0 < zeta < 1)")
     for key, speed in [("drive.design_speed_kmh", spec.design_speed)] + [
             (f"drive.bumps[{i}].speed_kmh", b[2]) for i, b in enumerate(spec.bumps)]:
         k = float(stiffness_ratio(v.wheelbase / speed, v.epsilon, zeta, f1))
         if not math.isfinite(k):
             _fail(scenario, key, f"no flat ride exists at {speed * 3.6:.4g} km/h (the chart's "
                   "minimum speed is higher): the smart car has no setting there")
-    from .drive import BUMP_AT
-    from .road import Bump
+    from halfcar.analysis.drive import BUMP_AT
+    from halfcar.model.road import Bump
 
     for i, (height, length, speed) in enumerate(spec.bumps):
         if height == 0.0:
@@ -217,8 +217,8 @@ def _size_guard(scenario, plan, max_gb):
         case = max(scenario.cases, key=lambda c: c.duration / c.dt) if scenario.cases else None
         where = "" if case is None else _case_prefix(scenario, case)
         detail = "" if case is None else (
-            f" ({where}run.duration = {check.plain(case.duration)} s at {where}run.dt = "
-            f"{check.plain(case.dt)} s: {case.duration / case.dt + 1:.3g} output points)")
+            f" ({where}run.duration = {validate.plain(case.duration)} s at {where}run.dt = "
+            f"{validate.plain(case.dt)} s: {case.duration / case.dt + 1:.3g} output points)")
         _fail(scenario, f"{where}run.duration",
               f"too large: about {plan.memory_bytes / 1e9:.3g} GB of memory and "
               f"{plan.file_bytes / 1e9:.3g} GB of results{detail}, over the limit of "
@@ -242,7 +242,7 @@ def prepare(path, command, output=None, force=False, max_gb=DEFAULT_MAX_GB):
     max_gb : float
         The size guard's limit (GB).
     """
-    max_gb = check.real("--max-gb", max_gb, "GB", gt=0.0)
+    max_gb = validate.real("--max-gb", max_gb, "GB", gt=0.0)
     if path is None:
         scenario = Scenario("paper-charts", "", Path("(defaults)"), "", (), None, {}, {})
     else:

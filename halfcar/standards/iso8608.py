@@ -19,8 +19,8 @@ import math
 import numpy as np
 from scipy import signal
 
-from . import _validate as check
-from .road import Profile
+from halfcar.base import validate
+from halfcar.model.road import Profile
 
 N0 = 0.1
 """Reference spatial frequency ``n0`` (cycles/m)."""
@@ -50,8 +50,8 @@ def _band(band, nyquist=None):
     except (TypeError, ValueError):
         raise ValueError(f"band = {band!r}: must be a pair (lo, hi) of spatial "
                          "frequencies (cycles/m)") from None
-    lo = check.real("band[0]", lo, "cycles/m", gt=0.0)
-    hi = check.real("band[1]", hi, "cycles/m", gt=lo,
+    lo = validate.real("band[0]", lo, "cycles/m", gt=0.0)
+    hi = validate.real("band[1]", hi, "cycles/m", gt=lo,
                     lt=nyquist if nyquist is not None else None)
     return lo, hi
 
@@ -74,7 +74,7 @@ def class_psd(road_class, n, waviness=2.0):
         ``Gd(n) = Gd(n0) (n / n0)^(-w)`` (m^3), shaped like ``n``.
     """
     gd0 = CLASSES[_road_class(road_class)]
-    w = check.real("waviness", waviness, "", gt=0.0)
+    w = validate.real("waviness", waviness, "", gt=0.0)
     n = np.asarray(n, dtype=float)
     if not np.all(np.isfinite(n) & (n > 0.0)):
         raise ValueError("n: spatial frequencies must be finite and > 0 (cycles/m)")
@@ -96,7 +96,7 @@ def band_rms(road_class, band=BAND, waviness=2.0):
     long :func:`random_profile` (a finite one omits ``n < 1 / (2 length)``).
     """
     gd0 = CLASSES[_road_class(road_class)]
-    w = check.real("waviness", waviness, "", gt=0.0)
+    w = validate.real("waviness", waviness, "", gt=0.0)
     lo, hi = _band(band)
     return math.sqrt(_power(gd0, w, lo, hi))
 
@@ -156,12 +156,12 @@ def random_profile(road_class, length, seed, spacing=0.05, band=BAND,
         message names it, its value, unit and allowed range).
     """
     gd0 = CLASSES[_road_class(road_class)]
-    length = check.real("length", length, "m", gt=0.0)
-    seed = check.integer("seed", seed, ge=0)
-    spacing = check.real("spacing", spacing, "m", gt=0.0, le=length)
+    length = validate.real("length", length, "m", gt=0.0)
+    seed = validate.integer("seed", seed, ge=0)
+    spacing = validate.real("spacing", spacing, "m", gt=0.0, le=length)
     lo, hi = _band(band, nyquist=0.5 / spacing)
-    w = check.real("waviness", waviness, "", gt=0.0)
-    start = check.real("start", start, "m")
+    w = validate.real("waviness", waviness, "", gt=0.0)
+    start = validate.real("start", start, "m")
     if method != "harmonics":
         raise ValueError(f"method = {method!r}: must be 'harmonics'")
 
@@ -214,7 +214,7 @@ def profile_psd(profile, segment=None):
         PSD (m^3, i.e. m^2 per cycle/m), Hann windows with 50 % overlap,
         mean removed per segment.
     """
-    check.instance("profile", profile, Profile)
+    validate.instance("profile", profile, Profile)
     s, h = profile.distance, profile.height
     steps = np.diff(s)
     if s.size < 16 or not np.allclose(steps, steps[0], rtol=1e-9, atol=0.0) \
@@ -225,7 +225,7 @@ def profile_psd(profile, segment=None):
     if segment is None:
         nperseg = max(16, s.size // 8)
     else:
-        segment = check.real("segment", segment, "m", ge=16 * ds,
+        segment = validate.real("segment", segment, "m", ge=16 * ds,
                              le=s.size * ds)
         nperseg = min(s.size, int(round(segment / ds)))
     n, g = signal.welch(h, fs=1.0 / ds, window="hann", nperseg=nperseg,

@@ -7,8 +7,8 @@ step sets the sample rate (it must be above 200 Hz).
 
 from dataclasses import asdict, dataclass
 
-from . import _validate as check
-from .iso2631 import comfort_band, vdv, weighted_rms
+from halfcar.base import validate
+from halfcar.standards.iso2631 import comfort_band, vdv, weighted_rms
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def comfort(result, seat_position=None, skip=0.0):
     """
     v = result.vehicle
     l = v.wheelbase
-    p = v.a1 if seat_position is None else check.real("seat_position", seat_position, "m",
+    p = v.a1 if seat_position is None else validate.real("seat_position", seat_position, "m",
                                                       ge=-l, le=2.0 * l)
     fs = 1.0 / result.dt
     seat = result.front_acceleration + p / v.wheelbase * (

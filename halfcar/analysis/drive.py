@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chart import stiffness_ratio as chart_ratio
-from .check import OLLEY_FREQUENCY_RATIO
-from .road import Bump
-from .simulation import simulate
-from .sweep import design
+from halfcar.analysis.chart import stiffness_ratio as chart_ratio
+from halfcar.analysis.chart_check import OLLEY_FREQUENCY_RATIO
+from halfcar.model.road import Bump
+from halfcar.simulation.simulator import simulate
+from halfcar.analysis.sweep import design
 
 #: The cars of a drive.
 CARS = ("smart", "passive-chart", "passive-olley")

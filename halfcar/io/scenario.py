@@ -17,16 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _validate as check
-from .chart import stiffness_ratio as chart_stiffness_ratio
-from .damper import Damper, MultiSlopeDamper
-from .metrics import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
-from .results import run_parameters
-from .road import Bump, Profile, Ramp, Step
-from .textfiles import TextFileError, read_text
-from .suspension import Suspension
-from .vehicle import Vehicle, corner_masses
-from .wheel import BumpStop, Wheel
+from halfcar.base import validate
+from halfcar.analysis.chart import stiffness_ratio as chart_stiffness_ratio
+from halfcar.model.damper import Damper, MultiSlopeDamper
+from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
+from halfcar.io.hdf5 import run_parameters
+from halfcar.model.road import Bump, Profile, Ramp, Step
+from halfcar.io.textfiles import TextFileError, read_text
+from halfcar.model.suspension import Suspension
+from halfcar.model.vehicle import Vehicle, corner_masses
+from halfcar.model.bump_stop import BumpStop
+from halfcar.model.wheel import Wheel
 
 
 class ScenarioError(ValueError):
@@ -243,9 +244,9 @@ def check_name(reader, key, value, what):
     if not isinstance(value, str):
         reader.fail(key, f"must be a string ({what}), got {_type(value)} {value!r}")
     try:
-        return check.name(key, value, what)
+        return validate.name(key, value, what)
     except ValueError:
-        reader.fail(key, f"{value!r} is not a plain name ({what}): allowed {check.NAME_RULE}")
+        reader.fail(key, f"{value!r} is not a plain name ({what}): allowed {validate.NAME_RULE}")
 
 
 def _type(value):
@@ -362,7 +363,7 @@ def _build(reader, case_name, data, prefix, folder):
         reader.fail(prefix + "run.dt", f"out of range (got {dt!r} s, allowed <= "
                     f"run.duration = {duration!r} s)")
     try:
-        check.grid_steps(duration, dt, "run.")
+        validate.grid_steps(duration, dt, "run.")
     except ValueError as err:
         reader.fail(prefix + "run.dt", str(err))
     front_table = reader.require(vehicle, "front", prefix + "vehicle.")
@@ -496,7 +497,7 @@ def _road(reader, table, prefix, folder):
         return _profile(reader, reader.require(table, "file", prefix), prefix + "file",
                         folder)
     if kind == "iso8608":
-        from .iso8608 import BAND, random_profile
+        from halfcar.standards.iso8608 import BAND, random_profile
 
         band = table.get("band", list(BAND))
         if len(band) != 2:

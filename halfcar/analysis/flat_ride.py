@@ -34,8 +34,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _validate as check
-from .core import metrics as kernel
+from halfcar.base import validate
+from halfcar.core import metrics as kernel
 
 #: Default length of the residual-pitch window after the front's third peak (s).
 RESIDUAL_WINDOW = 2.0
@@ -157,11 +157,11 @@ def flat_ride_metrics(result, residual_window=RESIDUAL_WINDOW, event_window=EVEN
         Hysteresis of the peak count as a fraction of ``h`` (-), >= 0
         (module docstring).
     """
-    from .simulation import run_metrics
+    from halfcar.simulation.simulator import run_metrics
 
-    residual_window = check.real("residual_window", residual_window, "s", gt=0.0)
-    event_window = check.real("event_window", event_window, "s", gt=0.0)
-    peak_band = check.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
+    residual_window = validate.real("residual_window", residual_window, "s", gt=0.0)
+    event_window = validate.real("event_window", event_window, "s", gt=0.0)
+    peak_band = validate.real("peak_band", peak_band, "(fraction of h)", ge=0.0)
     h = result.road.reference_height
     params, acc = run_metrics(result.vehicle, result.road, result.speed, result.duration,
                               residual_window, event_window, peak_band * h)

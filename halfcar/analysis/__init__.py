@@ -1,0 +1,5 @@
+"""What is computed from the model and its motion: the paper's analytic chart
+(:mod:`.chart`), the flat-ride metrics (:mod:`.flat_ride`), sweeps
+(:mod:`.sweep`) and the chart check on them (:mod:`.chart_check`), the smart
+suspension's drive (:mod:`.drive`), ride comfort (:mod:`.comfort`), and the
+frequency response (:mod:`.frequency`)."""

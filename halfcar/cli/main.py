@@ -1,0 +1,152 @@
+"""The ``halfcar`` command: run, check, sweep, chart, drive and plot.
+
+Exit codes: 0 success; 2 a problem with what was given (a scenario key:
+``FILE: key.path: what is wrong (got VALUE UNIT, allowed ...)``; an option;
+an output path or the environment: the path and the OS reason); 1 only for a
+bug in halfcar ("internal error", with a hint to report it); 130 and 143
+after SIGINT and SIGTERM (temporaries removed, one line printed). A closed
+output pipe (``halfcar check X | head``) ends quietly.
+
+Every command validates all it needs first
+(:func:`halfcar.cli.preflight.prepare`, which ``check`` runs too), then
+computes, then writes its result set aside and publishes it whole
+(:mod:`halfcar.io.publish`); the commands are in :mod:`halfcar.cli.commands`.
+"""
+
+import argparse
+import os
+import sys
+
+from halfcar.base.errors import SimulationError
+from halfcar.cli.commands import (EXIT_OK, BadInput, cmd_chart, cmd_check, cmd_drive,
+                                  cmd_plot, cmd_run, cmd_sweep)
+from halfcar.cli import signals
+from halfcar.cli.preflight import DEFAULT_MAX_GB
+from halfcar.io.publish import OutputError
+
+EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def build_parser():
+    parser = _Parser(prog="halfcar", description=(
+        "Exact time-domain half-car ride simulator: Olley's flat ride, ideal "
+        "nonlinear dampers, the flat-ride design chart."))
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    def size_option(cmd):
+        cmd.add_argument("--max-gb", type=float, default=DEFAULT_MAX_GB, metavar="GB",
+                         help="refuse a scenario whose estimated memory or results exceed "
+                              f"this many GB (default {DEFAULT_MAX_GB:g})")
+
+    def writer(name, func, help, description, scenario_help="scenario file (TOML)"):
+        """A command that reads a scenario and writes a result set."""
+        cmd = sub.add_parser(name, help=help, description=description)
+        cmd.add_argument("scenario", help=scenario_help)
+        cmd.add_argument("-o", "--output", help="results file, ending in .h5 (default "
+                         "results/<name>.h5); its figures go in the folder of the same "
+                         "name without .h5")
+        cmd.add_argument("--force", action="store_true",
+                         help="replace an existing result set (once the new one is complete)")
+        size_option(cmd)
+        cmd.set_defaults(func=func)
+
+    writer("run", cmd_run, "simulate every case of a scenario file",
+           "Simulate every case; write results/<name>.h5 and figures "
+           "results/<name>/*.png; print a table.")
+    check = sub.add_parser("check", help="validate a scenario and print the derived vehicle",
+                           description="Validate a scenario file as the commands do (every "
+                           "case and table) and print each case's derived vehicle, modes "
+                           "and Olley's indicators.")
+    check.add_argument("scenario", help="scenario file (TOML)")
+    size_option(check)
+    check.set_defaults(func=cmd_check)
+    writer("sweep", cmd_sweep, "sweep speed x stiffness ratio and check the chart",
+           "Run the scenario's [sweep] grid (speed x stiffness ratio, optionally x "
+           "dynamic_index | zeta | epsilon) with in-kernel metrics, check the analytic "
+           "chart, write results/<name>.h5 and figures, print the check.",
+           "scenario file (TOML) with a [sweep] table")
+    chart = sub.add_parser("chart", help="draw the paper's design charts (Figures 4-7)",
+                           description="Draw k = k2/k1 against tau = l/v for each eps and "
+                           "zeta1, and the design chart over (tau, eps) with the street-car "
+                           "box and the passive example point.")
+    chart.add_argument("scenario", nargs="?", help="scenario with a [chart] table "
+                       "(default: the paper's settings)")
+    chart.add_argument("-o", "--output", help="folder for the figures (default results/<name>/)")
+    chart.add_argument("--force", action="store_true", help="replace an existing folder")
+    chart.set_defaults(func=cmd_chart)
+    writer("drive", cmd_drive, "smart vs passive suspension over a drive of bumps",
+           "Cross each bump of the scenario's [drive] at its own speed with the smart car "
+           "(rear stiffness from the chart for each speed) and two passive cars (chart at "
+           "the design speed; Olley's ratio); print, write results and a figure.",
+           "scenario file (TOML) with a [drive] table")
+    plot = sub.add_parser("plot", help="redraw the figures of a results file",
+                          description="Redraw the figures of a results file into its "
+                          "figure folder (replaced whole), or into -o DIR.")
+    plot.add_argument("results", help="results file (.h5)")
+    plot.add_argument("-o", "--output", help="folder for the figures (default: the set's own)")
+    plot.add_argument("--force", action="store_true", help="replace an existing -o folder")
+    plot.set_defaults(func=cmd_plot)
+    return parser
+
+
+def _quiet_stdout():
+    """After a closed pipe: send what is left to /dev/null (Python would
+    otherwise complain once more at exit)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handlers = signals.install()
+    try:
+        code = args.func(args)
+        signals.stop_if_signalled()
+        return code
+    except signals.Signalled as sig:
+        print(f"halfcar: stopped by {sig.name}; temporary files removed, no result set left "
+              "half-written", file=sys.stderr)
+        return sig.exit_code
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_OK
+    except BadInput as err:
+        print(f"halfcar: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OutputError as err:
+        print(f"halfcar: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        print("halfcar: not enough memory for this scenario (the size guard's estimate "
+              "was too low for this machine); lower --max-gb or shorten the runs",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as err:  # the environment: a full disk, a vanished folder
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"halfcar: {where}{err.strerror or err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (Exception, SimulationError) as err:  # a bug: say so briefly, exit 1
+        if os.environ.get("HALFCAR_DEBUG"):
+            raise
+        print(f"halfcar: internal error: {type(err).__name__}: {err}\n"
+              "halfcar: this is a bug in halfcar; please report it with the command and the "
+              "scenario file (set HALFCAR_DEBUG=1 for the traceback)", file=sys.stderr)
+        return EXIT_FAILED
+    finally:
+        signals.restore(handlers)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

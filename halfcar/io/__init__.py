@@ -1,0 +1,3 @@
+"""In and out: scenario files (:mod:`.scenario`) read as text
+(:mod:`.textfiles`), results files (:mod:`.hdf5`), figures (:mod:`.plots`),
+and result sets published whole (:mod:`.publish`)."""
