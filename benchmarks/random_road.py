@@ -61,7 +61,7 @@ def main():
         [vehicle.front.stiffness, vehicle.rear.stiffness],
         [vehicle.front.damper.extension, vehicle.rear.damper.extension],
         [vehicle.front.damper.compression, vehicle.rear.damper.compression],
-        [x.tire_stiffness for x in w], [x.tire_damping for x in w],
+        [x.tyre_stiffness for x in w], [x.tyre_damping for x in w],
         [s / SPEED, (s + vehicle.wheelbase) / SPEED], [h, h], t_eval, max_restarts=10 ** 7)
     t_ivp = (time.perf_counter() - t0) * DURATION / args.ivp_seconds
     n = t_eval.size

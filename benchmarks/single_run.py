@@ -22,7 +22,6 @@ sys.path.insert(0, str(ROOT))
 
 import halfcar as hc  # noqa: E402
 from benchmarks._common import best_times, write_figures  # noqa: E402
-from halfcar.simulation import simulator as simulation  # noqa: E402
 from tests.oracles.scipy_reference import simulate_reference  # noqa: E402
 
 DURATION, DT, SPEED, HEIGHT = 5.0, 1e-3, 28 / 3.6, 0.05
@@ -53,10 +52,8 @@ def compile_time():
 def main():
     vehicle, road = car(), hc.Step(HEIGHT)
     res = hc.simulate(vehicle, road, SPEED, DURATION, DT)   # warm-up (JIT/cache)
-    asm = simulation._assemble(vehicle)
-    sched = simulation._schedule(road, SPEED, vehicle.wheelbase, DURATION)
-    n_out = len(res.t)
-    cache = simulation._regime_cache(vehicle, DT)
+    sim = hc.Simulator.of(vehicle)  # the one simulate() used
+    cache = sim.regime_cache(DT)
 
     s, h = road.points()
     l = vehicle.wheelbase
@@ -73,8 +70,9 @@ def main():
     errors = {rtol: float(np.max(np.abs(reference(rtol)["q"] - ours)) / HEIGHT)
               for rtol in rtols}
     # Everything timed in turns, in the same rounds (fair ratios).
-    fns = {"kernel": (lambda: simulation.run_kernel(asm, sched, DT, n_out, cache), 100),
-           "fresh": (lambda: simulation.run_kernel(asm, sched, DT, n_out), 50),
+    fns = {"kernel": (lambda: sim.run_kernel(road, SPEED, DURATION, DT, cache), 100),
+           "fresh": (lambda: sim.run_kernel(road, SPEED, DURATION, DT,
+                                            sim.new_regime_cache()), 50),
            "simulate": (lambda: hc.simulate(vehicle, road, SPEED, DURATION, DT), 50)}
     for rtol in rtols:
         fns[rtol] = ((lambda rtol=rtol: reference(rtol)), 1)

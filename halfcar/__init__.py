@@ -10,7 +10,7 @@ from halfcar.model.damper import Damper, MultiSlopeDamper
 from halfcar.base.errors import SimulationError
 from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
 from halfcar.model.road import Bump, Profile, Ramp, Road, Step
-from halfcar.simulation.simulator import simulate
+from halfcar.simulation.simulator import Simulator, simulate
 from halfcar.model.suspension import Suspension
 from halfcar.model.modes import Mode
 from halfcar.model.vehicle import Vehicle, corner_masses
@@ -21,5 +21,5 @@ from halfcar.analysis import chart
 __all__ = [
     "__version__", "Bump", "BumpStop", "Damper", "MultiSlopeDamper", "Wheel", "chart", "Extrema", "Mode", "Profile", "Ramp",
     "Road", "SimulationError", "SimulationResult", "Step", "Suspension",
-    "SwitchEvent", "Vehicle", "corner_masses", "simulate",
+    "Simulator", "SwitchEvent", "Vehicle", "corner_masses", "simulate",
 ]

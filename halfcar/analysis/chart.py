@@ -13,6 +13,10 @@ All functions broadcast over numpy arrays.
 import numpy as np
 
 
+#: Olley's rule: the front ride frequency about 0.8 of the rear's.
+OLLEY_FREQUENCY_RATIO = 0.8
+
+
 def _zeta(zeta):
     z = np.asarray(zeta, dtype=float)
     if np.any(~np.isfinite(z)) or np.any((z <= 0.0) | (z >= 1.0)):
@@ -96,6 +100,27 @@ def stiffness_ratio(tau, epsilon, zeta, f1):
     with np.errstate(divide="ignore", invalid="ignore"):
         k = eps / (1.0 - eps) / lag ** 2
     return np.where(lag > 0.0, k, np.nan)[()]
+
+
+def olley_stiffness_ratio(epsilon, frequency_ratio=OLLEY_FREQUENCY_RATIO):
+    """Rear/front stiffness ratio of Olley's rule (-).
+
+    With corner masses in the ratio ``m2/m1 = eps/(1 - eps)`` and the front
+    frequency ``frequency_ratio`` times the rear's, ``k2/k1 = m2 w2^2 /
+    (m1 w1^2) = eps/(1 - eps) / frequency_ratio^2``.
+
+    Parameters
+    ----------
+    epsilon : float or ndarray
+        Mass distribution ``a1 / l`` (-), 0 < eps < 1.
+    frequency_ratio : float
+        Front over rear ride frequency (-), > 0 (Olley: 0.8).
+    """
+    eps = np.asarray(epsilon, dtype=float)
+    if np.any(~((eps > 0.0) & (eps < 1.0))):
+        raise ValueError("epsilon: must be in (0, 1) (a1 / l)")
+    ratio = _positive("frequency_ratio", frequency_ratio, "-")
+    return (eps / (1.0 - eps) / ratio ** 2)[()]
 
 
 def rear_frequency(tau, zeta, f1):

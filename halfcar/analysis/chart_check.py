@@ -16,14 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from halfcar.analysis.chart import olley_stiffness_ratio
 from halfcar.analysis.chart import stiffness_ratio as chart_ratio
 from halfcar.model.damper import Damper
 from halfcar.analysis.sweep import design, run_designs
 
 #: Designs compared with the chart at each speed.
 DESIGNS = ("chart", "olley", "equal", "chart_linear")
-#: Olley's rule of thumb: front frequency 80 % of the rear.
-OLLEY_FREQUENCY_RATIO = 0.8
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,7 +92,7 @@ def check_chart(result):
         chart_k[a] = k_chart
         ratios = {
             "chart": k_chart,
-            "olley": np.full(ns, eps / (1 - eps) / OLLEY_FREQUENCY_RATIO ** 2),
+            "olley": np.full(ns, olley_stiffness_ratio(eps)),
             "equal": np.full(ns, eps / (1 - eps)),
             "chart_linear": k_chart,
         }

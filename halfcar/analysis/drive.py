@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from halfcar.analysis.chart import stiffness_ratio as chart_ratio
-from halfcar.analysis.chart_check import OLLEY_FREQUENCY_RATIO
+from halfcar.analysis.chart import olley_stiffness_ratio
 from halfcar.model.road import Bump
 from halfcar.simulation.simulator import simulate
 from halfcar.analysis.sweep import design
@@ -68,7 +68,7 @@ def drive(vehicle, bumps, design_speed, duration=6.0, dt=1e-3, at=BUMP_AT,
     if not math.isfinite(passive):
         raise ValueError(f"design_speed = {design_speed * 3.6:g} km/h: no flat ride exists "
                          "below the chart's minimum speed")
-    olley = eps / (1 - eps) / OLLEY_FREQUENCY_RATIO ** 2
+    olley = olley_stiffness_ratio(eps)
     ratios = {car: np.empty(len(bumps)) for car in CARS}
     runs = {car: [] for car in CARS}
     metrics = {car: [] for car in CARS}

@@ -15,13 +15,14 @@ import numba
 import numpy as np
 
 from halfcar.base import validate
-from halfcar.simulation.assembly import assemble_half_car, metric_observers
+from halfcar.simulation.assembly import assemble, metric_observers
 from halfcar.core import metrics as core_metrics
 from halfcar.core import sweep as kernel
 from halfcar.model.damper import Damper
+from halfcar.model.suspension import critical_damping
 from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
-from halfcar.model.road import Road, _segments, schedule
-from halfcar.simulation.simulator import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
+from halfcar.model.road import Road, profile_breakpoints, schedule
+from halfcar.simulation.kernel_settings import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
 from halfcar.model.vehicle import Vehicle
 
 #: Names of the sweep metrics, in the kernel's column order.
@@ -31,10 +32,6 @@ METRICS = ("sync_height_error", "sync_time_error", "residual_pitch_rms",
 THIRD_AXES = ("dynamic_index", "zeta", "epsilon")
 
 
-def _scale_damper(damper, factor):
-    return Damper(damper.extension * factor, damper.compression * factor)
-
-
 def with_damping_ratio(suspension, corner_mass, zeta):
     """The suspension with its damper rescaled to extension ratio ``zeta``
     (the compression/extension ratio kept)."""
@@ -42,7 +39,7 @@ def with_damping_ratio(suspension, corner_mass, zeta):
     if d.kind == "multi-slope":
         raise ValueError("a multi-slope damper has no single damping ratio to keep; "
                          "sweep it with keep_damping_ratio=False")
-    c = 2.0 * zeta * math.sqrt(suspension.stiffness * corner_mass)
+    c = zeta * critical_damping(suspension.stiffness, corner_mass)
     ratio = d.compression / d.extension if d.extension > 0 else (1.0 if d.is_linear else 0.0)
     return dataclasses.replace(suspension, damper=Damper(c, ratio * c))
 
@@ -106,7 +103,7 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
     h = road.reference_height
     if h == 0.0:
         raise ValueError("road: reference height is 0 m; the metrics are normalised by it")
-    asms = [assemble_half_car(v) for v in vehicles]
+    asms = [assemble(v) for v in vehicles]
     out = np.empty(speeds.shape + (kernel.N_METRICS,))
     status = np.empty(speeds.shape, dtype=np.int64)
     flags = np.empty(speeds.shape, dtype=np.int64)
@@ -150,7 +147,7 @@ def _run_group(asms, vehicles, road, speeds, duration, event_window, residual_wi
     h = road.reference_height
     stack = lambda name: np.ascontiguousarray(np.stack([getattr(a, name) for a in asms]))
     obs_row, obs_value_row = metric_observers(a0)
-    keys, left, right, slope, _ = _segments(*road.points())
+    keys, left, right, slope, _ = profile_breakpoints(*road.points())
     wheelbase = np.array([v.wheelbase for v in vehicles])
     tables = {name: stack(name) for name in ("minv", "br_k", "br_c", "br_imp", "offset")}
     chunk = 64

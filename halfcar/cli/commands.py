@@ -70,7 +70,7 @@ def cmd_run(args):
         signals.stop_if_signalled()
         res = simulate(case.vehicle, case.road, case.speed, case.duration, case.dt)
         m = flat_ride_metrics(res, case.residual_window, case.event_window, case.peak_band)
-        runs.append((case.name, res, case.parameters, m))
+        runs.append((case.name, res, m))
         cases[case.name] = res
         metrics[case.name] = m
     comforts = []
@@ -88,14 +88,14 @@ def cmd_run(args):
               f"{'residual':>10} {'sync |dx|/h':>11} {'sync dt (s)':>11} {'switches':>8}")
     print(header)
     print("-" * len(header))
-    for name, res, _, m in runs:
+    for name, res, m in runs:
         print(f"{name:<18} {res.vehicle.stiffness_ratio:>7.4f} {_fmt(m.event_pitch_peak):>10} "
               f"{_fmt(m.event_pitch_rms):>10} {_fmt(m.residual_pitch_rms):>10} "
               f"{_fmt(m.sync_height_error, '.2e'):>11} {_fmt(m.sync_time_error, '.2e'):>11} "
               f"{m.switches:>8d}")
     print("pitch normalised by h/l; event window after the rear input, residual after "
           "the front's third peak")
-    notes = [line for name, _, _, m in runs for line in _undefined_notes(name, m)]
+    notes = [line for name, _, m in runs for line in _undefined_notes(name, m)]
     if notes:
         print("undefined (—):")
         for line in notes:
@@ -163,8 +163,8 @@ def cmd_chart(args):
 
 def cmd_drive(args):
     from halfcar.analysis.drive import CARS, drive
-    from halfcar.io.plots import _save, drive_figure
-    from halfcar.io.hdf5 import run_parameters, write_results
+    from halfcar.io.plots import save_figure, drive_figure
+    from halfcar.io.hdf5 import write_results
 
     plan = _plan(args, "drive")
     scenario, spec = plan.scenario, plan.drive
@@ -185,8 +185,7 @@ def cmd_drive(args):
             line += (f"{result.ratios[car][i]:>10.4f}{_fmt(m.residual_pitch_rms, '.5f'):>10}"
                      f"{_fmt(m.event_pitch_rms, '.4f'):>10}")
             res = result.runs[car][i]
-            runs.append((f"{car}-bump{i}", res, run_parameters(res.vehicle, res.road, res.speed,
-                                                               res.duration, res.dt), m))
+            runs.append((f"{car}-bump{i}", res, m))
         lines.append(line)
     line = f"{'overall (mean)':<22}"
     for car in CARS:
@@ -198,7 +197,7 @@ def cmd_drive(args):
         import matplotlib.pyplot as plt
 
         fig = drive_figure(result, title=scenario.name)
-        _save(fig, out.figures / "drive.png")
+        save_figure(fig, out.figures / "drive.png")
         plt.close(fig)
         written = _published(out, plan)
     for line in lines + written:
@@ -241,8 +240,8 @@ def _print_cases(scenario):
         for axle, s, m in (("front", v.front, v.front_mass), ("rear", v.rear, v.rear_mass)):
             if s.wheel is not None:
                 w = s.wheel
-                print(f"  {axle:<5} wheel {w.mass:g} kg, tyre {w.tire_stiffness:.6g} N/m, "
-                      f"{w.tire_damping:g} N s/m, static load "
+                print(f"  {axle:<5} wheel {w.mass:g} kg, tyre {w.tyre_stiffness:.6g} N/m, "
+                      f"{w.tyre_damping:g} N s/m, static load "
                       f"{STANDARD_GRAVITY * (m + w.mass):.5g} N, wheel hop "
                       f"{w.hop_frequency(s.stiffness):.3g} Hz")
             if s.bump_stop is not None:

@@ -88,13 +88,13 @@ def fastest_rate(vehicle):
     rates = []
     for s, corner in ((vehicle.front, vehicle.front_mass), (vehicle.rear, vehicle.rear_mass)):
         mass = min(corner, s.wheel.mass) if s.wheel is not None else corner
-        k = s.stiffness + (s.wheel.tire_stiffness if s.wheel is not None else 0.0)
+        k = s.stiffness + (s.wheel.tyre_stiffness if s.wheel is not None else 0.0)
         if s.bump_stop is not None:
             k += max(s.bump_stop.stiffness, s.bump_stop.extension_stiffness or 0.0)
         damper = s.damper
         slopes = (getattr(damper, "extension_slopes", ()) + getattr(damper, "compression_slopes", ())
                   or (damper.extension, damper.compression))
-        c = max(slopes) + (s.wheel.tire_damping if s.wheel is not None else 0.0)
+        c = max(slopes) + (s.wheel.tyre_damping if s.wheel is not None else 0.0)
         rates += [math.sqrt(k / mass), c / mass]
     return max(rates)
 

@@ -46,27 +46,6 @@ def step_powers(phi, n, count, out):
 
 
 @jit
-def power_rows(phi, row, count, out):
-    """Fill ``out[c, j-1] = (row phi^j)[c]`` for ``j = 1 .. count``.
-
-    The value of an affine function ``row . z`` at each output of a bracket
-    from the bracket's start, by the same product as :func:`step_powers`.
-    """
-    size = phi.shape[0]
-    for c in range(size):
-        acc = 0.0
-        for m in range(size):
-            acc += row[m] * phi[m, c]
-        out[c, 0] = acc
-    for j in range(1, count):
-        for c in range(size):
-            acc = 0.0
-            for m in range(size):
-                acc += out[m, j - 1] * phi[m, c]
-            out[c, j] = acc
-
-
-@jit
 def used_columns(mat, rows):
     """One past the last column of ``mat[:rows]`` with a non-zero entry (at
     least 3): the entries of ``z`` a product with those rows needs. In

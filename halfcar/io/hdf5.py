@@ -47,7 +47,7 @@ def provenance():
     import numba
     import scipy
 
-    from halfcar import __version__
+    from halfcar._version import __version__
 
     return {
         "halfcar_version": __version__, "numpy_version": np.__version__,
@@ -71,8 +71,8 @@ def run_parameters(vehicle, road, speed, duration, dt):
     for axle, susp in (("front", vehicle.front), ("rear", vehicle.rear)):
         if susp.wheel is not None:
             extra[f"{axle}_wheel"] = {"mass": susp.wheel.mass,
-                                      "tire_stiffness": susp.wheel.tire_stiffness,
-                                      "tire_damping": susp.wheel.tire_damping}
+                                      "tyre_stiffness": susp.wheel.tyre_stiffness,
+                                      "tyre_damping": susp.wheel.tyre_damping}
         if susp.bump_stop is not None:
             b = susp.bump_stop
             extra[f"{axle}_bump_stop"] = {
@@ -114,8 +114,9 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
     scenario_text : str
         The scenario file's text as read.
     scenario_name : str
-    runs : list of (str, SimulationResult, dict, FlatRideMetrics)
-        Per case: name, result, resolved parameters (SI), metrics.
+    runs : list of (str, SimulationResult, FlatRideMetrics or None)
+        Per case: name, result, metrics. The resolved parameters (SI) are
+        stored from the result's own vehicle, road and run settings.
     force : bool
         Replace an existing file; otherwise refuse with ``FileExistsError``.
 
@@ -130,7 +131,8 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
         validate.name("case name", name, "an HDF5 group name")
     with _atomic_file(path, force, scenario_text, scenario_name) as f:
         cases = f.create_group("cases")
-        for name, res, params, metrics in runs:
+        for name, res, metrics in runs:
+            params = run_parameters(res.vehicle, res.road, res.speed, res.duration, res.dt)
             _write_case(cases.create_group(name), res, params, metrics)
     return path
 

@@ -22,7 +22,8 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path):
+def save_figure(fig, path):
+    """Write ``fig`` as PNG at ``path`` (written aside, then renamed); returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp.png")
@@ -158,7 +159,7 @@ def scenario_figures(folder, cases, metrics, title=""):
     if any(res.wheel is not None for res in cases.values()):
         figures.append(("wheels.png", wheels_figure(cases, title)))
     for name, fig in figures:
-        out.append(_save(fig, folder / name))
+        out.append(save_figure(fig, folder / name))
         plt.close(fig)
     return out
 
@@ -191,7 +192,7 @@ def sweep_figures(folder, result, check, title=""):
         ax.legend(fontsize=8, loc="upper right")
         fig.tight_layout()
         name = "heatmap.png" if n3 == 1 else f"heatmap-{a}.png"
-        out.append(_save(fig, folder / name))
+        out.append(save_figure(fig, folder / name))
         plt.close(fig)
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     labels = {"chart": "chart", "olley": "Olley 0.8", "equal": "equal frequencies",
@@ -213,7 +214,7 @@ def sweep_figures(folder, result, check, title=""):
     axes[1].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    out.append(_save(fig, folder / "speed-curves.png"))
+    out.append(save_figure(fig, folder / "speed-curves.png"))
     plt.close(fig)
     return out
 
@@ -276,7 +277,7 @@ def chart_figures(folder, spec, note):
         ax.legend(fontsize=8)
         fig.text(0.01, 0.01, note, fontsize=6, color="0.35")
         fig.tight_layout(rect=(0, 0.03, 1, 1))
-        out.append(_save(fig, folder / f"k-vs-tau-zeta-{zeta:g}.png"))
+        out.append(save_figure(fig, folder / f"k-vs-tau-zeta-{zeta:g}.png"))
         plt.close(fig)
     zeta = spec.zetas[0]
     t = np.linspace(spec.tau_min, spec.tau_max, 300)
@@ -307,6 +308,6 @@ def chart_figures(folder, spec, note):
     ax.legend(fontsize=8, loc="lower right")
     fig.text(0.01, 0.01, note, fontsize=6, color="0.35")
     fig.tight_layout(rect=(0, 0.03, 1, 1))
-    out.append(_save(fig, folder / "design-chart.png"))
+    out.append(save_figure(fig, folder / "design-chart.png"))
     plt.close(fig)
     return out

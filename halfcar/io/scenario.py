@@ -21,10 +21,9 @@ from halfcar.base import validate
 from halfcar.analysis.chart import stiffness_ratio as chart_stiffness_ratio
 from halfcar.model.damper import Damper, MultiSlopeDamper
 from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
-from halfcar.io.hdf5 import run_parameters
 from halfcar.model.road import Bump, Profile, Ramp, Step
 from halfcar.io.textfiles import TextFileError, read_text
-from halfcar.model.suspension import Suspension
+from halfcar.model.suspension import Suspension, critical_damping
 from halfcar.model.vehicle import Vehicle, corner_masses
 from halfcar.model.bump_stop import BumpStop
 from halfcar.model.wheel import Wheel
@@ -53,8 +52,8 @@ _DAMPER = {
     "extension_slopes": ("array",), "extension_knees": ("array",),
     "compression_slopes": ("array",), "compression_knees": ("array",),
 }
-_WHEEL = {"mass": _num("kg", gt=0.0), "tire_stiffness": _num("N/m", gt=0.0),
-          "tire_damping": _num("N s/m", ge=0.0)}
+_WHEEL = {"mass": _num("kg", gt=0.0), "tyre_stiffness": _num("N/m", gt=0.0),
+          "tyre_damping": _num("N s/m", ge=0.0)}
 _BUMP_STOP = {"compression_travel": _num("m", gt=0.0), "stiffness": _num("N/m", gt=0.0),
               "extension_travel": _num("m", gt=0.0), "extension_stiffness": _num("N/m", gt=0.0)}
 _SUSPENSION = {
@@ -127,7 +126,6 @@ class Case:
     dt: float
     residual_window: float
     event_window: float
-    parameters: dict = field(repr=False)
     seat_position: object = None
     peak_band: float = 0.0
 
@@ -381,7 +379,6 @@ def _build(reader, case_name, data, prefix, folder):
         reader.fail(prefix + "vehicle", str(err))
     road = _road(reader, reader.require(data, "road", prefix), prefix + "road.", folder)
     metrics = data.get("metrics", {})
-    parameters = run_parameters(car, road, speed, duration, dt)
     comfort = data.get("comfort")
     seat = None if comfort is None else float(comfort.get("seat_position", a1))
     if seat is not None and not -(a1 + a2) <= seat <= 2.0 * (a1 + a2):
@@ -392,7 +389,7 @@ def _build(reader, case_name, data, prefix, folder):
                 duration=duration, dt=dt,
                 residual_window=float(metrics.get("residual_window", RESIDUAL_WINDOW)),
                 event_window=float(metrics.get("event_window", EVENT_WINDOW)),
-                parameters=parameters, seat_position=seat,
+                seat_position=seat,
                 peak_band=float(metrics.get("peak_band", PEAK_BAND)))
 
 
@@ -430,8 +427,8 @@ def _suspension(reader, table, corner_mass, front_stiffness, prefix, chart_args)
     if "wheel" in table:
         w = table["wheel"]
         wheel = Wheel(reader.require(w, "mass", prefix + "wheel."),
-                      reader.require(w, "tire_stiffness", prefix + "wheel."),
-                      w.get("tire_damping", 0.0))
+                      reader.require(w, "tyre_stiffness", prefix + "wheel."),
+                      w.get("tyre_damping", 0.0))
     if "bump_stop" in table:
         b = table["bump_stop"]
         stop = BumpStop(reader.require(b, "compression_travel", prefix + "bump_stop."),
@@ -471,7 +468,7 @@ def _damper(reader, table, stiffness, corner_mass, prefix):
         return Damper(ext, comp)
     zeta = reader.require(table, "damping_ratio", prefix)
     kind = table.get("kind", "linear")
-    c = 2.0 * zeta * math.sqrt(stiffness * corner_mass)
+    c = zeta * critical_damping(stiffness, corner_mass)
     if kind == "linear":
         ratio = 1.0
     elif kind == "ideal":

@@ -84,8 +84,8 @@ def _matrices(vehicle):
                 mat[i, j] -= v
                 mat[j, i] -= v
                 mat[j, j] += v
-            K[j, j] += s.wheel.tire_stiffness
-            C[j, j] += s.wheel.tire_damping
+            K[j, j] += s.wheel.tyre_stiffness
+            C[j, j] += s.wheel.tyre_damping
         else:
             K[i, i] += s.stiffness
             C[i, i] += c

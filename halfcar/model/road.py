@@ -85,7 +85,7 @@ class Road(abc.ABC):
         return np.where(exact, h[last], out)
 
 
-def _segments(distance, height):
+def profile_breakpoints(distance, height):
     """Unique breakpoints of a profile: distance, left height, right height,
     slope after (m/m), slope before (m/m)."""
     keys, first = np.unique(distance, return_index=True)
@@ -251,26 +251,6 @@ class RoadSchedule:
     jump: np.ndarray
     rate: np.ndarray = field(repr=False)
 
-    def inputs_at(self, t):
-        """Road heights (m) and rates (m/s) at times ``t`` (s), shapes (T, 2).
-
-        Right-continuous: at a breakpoint, the value after it. The same
-        arithmetic as the kernel's (``y_i + r_i (t - t_i)`` from the last
-        breakpoint ``t_i <= t``), so outputs agree to the last bit.
-        """
-        t = np.asarray(t, dtype=float)
-        y = np.empty((t.size, 2))
-        rate = np.empty((t.size, 2))
-        for axle in range(2):
-            mine = self.axle == axle
-            t0 = np.r_[0.0, self.time[mine]]
-            h0 = np.r_[self.initial_height[axle], self.height[mine]]
-            r0 = np.r_[self.initial_rate[axle], self.rate[mine]]
-            i = np.searchsorted(t0[1:], t, side="right")
-            y[:, axle] = h0[i] + r0[i] * (t - t0[i])
-            rate[:, axle] = r0[i]
-        return y, rate
-
 
 def schedule(road, speed, wheelbase, duration):
     """The breakpoints of both axles in time order (DESIGN.md §4).
@@ -287,7 +267,7 @@ def schedule(road, speed, wheelbase, duration):
     """
     from halfcar.core.schedule import road_schedule
 
-    keys, left, right, slope_after, _ = _segments(*road.points())
+    keys, left, right, slope_after, _ = profile_breakpoints(*road.points())
     with np.errstate(over="ignore", invalid="ignore"):
         steepest = float(np.max(np.abs(slope_after)) * speed) if keys.size else 0.0
         last = float((keys[-1] + wheelbase) / speed) if keys.size else 0.0

@@ -9,6 +9,14 @@ from halfcar.model.bump_stop import BumpStop
 from halfcar.model.wheel import Wheel
 
 
+def critical_damping(stiffness, mass):
+    """``2 sqrt(k m)`` (N s/m): the damping coefficient of ratio 1 for a
+    spring ``stiffness`` (N/m) carrying ``mass`` (kg). A damping ratio
+    ``zeta`` is ``c = zeta * critical_damping(k, m)``.
+    """
+    return 2.0 * math.sqrt(stiffness * mass)
+
+
 @dataclass(frozen=True)
 class Suspension:
     """Spring and damper of one axle.
@@ -63,7 +71,7 @@ class Suspension:
         m = validate.real("corner_mass", corner_mass, "kg", gt=0.0)
         ratio = validate.real("compression_ratio", compression_ratio, "", ge=0.0)
         k = m * (2.0 * math.pi * f) ** 2
-        c = 2.0 * zeta * math.sqrt(k * m)
+        c = zeta * critical_damping(k, m)
         return cls(k, Damper(c, ratio * c))
 
     def frequency(self, corner_mass):
@@ -72,4 +80,4 @@ class Suspension:
 
     def damping_ratio(self, corner_mass):
         """Extension damping ratio (-) on ``corner_mass`` (kg)."""
-        return self.damper.extension / (2.0 * math.sqrt(self.stiffness * corner_mass))
+        return self.damper.extension / critical_damping(self.stiffness, corner_mass)

@@ -123,10 +123,10 @@ class Vehicle:
                     f"{validate.plain(self.mass)} kg: out of proportion (allowed within 1e12)")
             for axle, s, corner in (("front", self.front, self.front_mass),
                                     ("rear", self.rear, self.rear_mass)):
-                deflection = STANDARD_GRAVITY * (corner + s.wheel.mass) / s.wheel.tire_stiffness
+                deflection = STANDARD_GRAVITY * (corner + s.wheel.mass) / s.wheel.tyre_stiffness
                 if not deflection <= MAX_TYRE_DEFLECTION:
                     raise ValueError(
-                        f"Vehicle: the {axle} tyre ({validate.plain(s.wheel.tire_stiffness)} N/m) "
+                        f"Vehicle: the {axle} tyre ({validate.plain(s.wheel.tyre_stiffness)} N/m) "
                         f"is compressed {deflection:.3g} m by its static load: allowed up to "
                         f"{MAX_TYRE_DEFLECTION:g} m (a stiffer tyre or lighter wheel)")
         if not sound:
@@ -228,7 +228,7 @@ class Vehicle:
         for s in (self.front, self.rear):
             k = s.stiffness
             out.append(k if s.wheel is None else
-                       k * s.wheel.tire_stiffness / (k + s.wheel.tire_stiffness))
+                       k * s.wheel.tyre_stiffness / (k + s.wheel.tyre_stiffness))
         return tuple(out)
 
     @property

@@ -9,11 +9,12 @@ wheels, tyres or bump stops is another, fed to the same integrator.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from halfcar.simulation import elements as parts
-from halfcar.simulation.elements import N_ROAD
+from halfcar.simulation.elements import BUMP_STOP, DAMPER, N_ROAD, TYRE, TYRE_AIRBORNE
 
 
 @dataclass(frozen=True)
@@ -67,34 +68,46 @@ class Assembly:
 
     @property
     def n_coordinates(self):
+        """``nq``: 2 (body heave at the axles) or 4 (and the wheels)."""
         return self.minv.shape[0]
 
     @property
-    def state_size(self):
-        """``N = 2 nq + 2 nr + 1``."""
-        return 2 * self.n_coordinates + 2 * N_ROAD + 1
+    def n_elements(self):
+        return len(self.element_kinds)
 
-    def element_forces(self, q, qd, y, yd, branch):
-        """Force of each element (N) along a trajectory, shape (T, ne).
+    def of_kind(self, kind):
+        """Indices of the elements of one kind (ndarray of int, ascending)."""
+        return np.array([e for e, k in enumerate(self.element_kinds) if k == kind],
+                        dtype=np.int64)
 
-        Parameters
-        ----------
-        q, qd : ndarray, shape (T, nq)
-        y, yd : ndarray, shape (T, nr)
-        branch : ndarray of int, shape (T, ne)
-        """
-        d = q @ self.elem_a.T + y @ self.elem_b.T
-        dd = qd @ self.elem_a.T + yd @ self.elem_b.T
-        out = np.empty_like(d)
-        for e in range(d.shape[1]):
-            b = branch[:, e]
-            out[:, e] = (self.br_k[e, b] * d[:, e] + self.br_c[e, b] * dd[:, e]
-                         + self.br_f0[e, b])
-        return out
+    @cached_property
+    def dampers(self):
+        """The suspensions' elements (spring and damper), front then rear."""
+        return self.of_kind(DAMPER)
 
-    def accelerations(self, forces):
-        """``q'' = -M^-1 sum_e a_e f_e`` (m/s^2), shape (T, nq), from element forces."""
-        return -(forces @ self.elem_a) @ self.minv.T
+    @cached_property
+    def tyres(self):
+        """The tyres' elements, front then rear (empty without wheels)."""
+        return self.of_kind(TYRE)
+
+    @cached_property
+    def bump_stops(self):
+        """The bump-stop element of each axle, ``(front, rear)``, None where
+        that axle has none."""
+        stops = self.of_kind(BUMP_STOP)
+        return tuple(next((int(e) for e in stops if self.element_names[e] == axle), None)
+                     for axle in ("front", "rear"))
+
+    @property
+    def has_wheels(self):
+        """Whether the wheels are coordinates (the 4-DOF car)."""
+        return self.tyres.size > 0
+
+    @cached_property
+    def tyre_loads(self):
+        """Static load of each tyre (N), shape (n tyres,): the airborne branch
+        carries ``-P`` relative to static, so its ``f0`` is ``P``."""
+        return self.br_f0[self.tyres, TYRE_AIRBORNE]
 
     def equilibrium(self, road_height):
         """Static coordinates ``q = E y`` (m) on road heights ``y`` (m), shape (nq,)."""
@@ -208,6 +221,3 @@ def metric_observers(asm):
     value[2] = asm.obs_value_row[1] - asm.obs_value_row[0]
     return rate, value
 
-
-#: The 2-DOF car is one assembly of :func:`assemble` (the name used so far).
-assemble_half_car = assemble

@@ -21,6 +21,8 @@ N_ROAD = 2
 DAMPER_BRANCHES = ("compression", "extension")
 #: Element kinds.
 DAMPER, BUMP_STOP, TYRE = "damper", "bump stop", "tyre"
+#: A tyre's branches, in order (:func:`tyre_element`).
+TYRE_AIRBORNE, TYRE_SEPARATING, TYRE_CONTACT = 0, 1, 2
 
 
 def rate_row(size, nq, a, b):
@@ -117,7 +119,7 @@ def tyre_element(axle, wheel, static_load, a, b, size, nq):
     contact (force > 0). Lift-off is where the force would turn tensile;
     landing where ``delta`` turns positive (the force is then ``-ct e' >= 0``).
     """
-    kt, ct, p = wheel.tire_stiffness, wheel.tire_damping, static_load
+    kt, ct, p = wheel.tyre_stiffness, wheel.tyre_damping, static_load
     one = np.zeros(size)
     one[-1] = 1.0
     delta = p / kt * one - value_row(size, nq, a, b)
@@ -129,6 +131,6 @@ def tyre_element(axle, wheel, static_load, a, b, size, nq):
                 (0.0, 0.0, p, ct, 0.0, "separating"),
                 (kt, ct, 0.0, ct, 0.0, "contact")]
     guards = [(None, delta), (-delta, force), (-force, None)]
-    return Element(axle, TYRE, a, b, branches, guards, 2)
+    return Element(axle, TYRE, a, b, branches, guards, TYRE_CONTACT)
 
 

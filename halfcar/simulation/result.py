@@ -211,17 +211,16 @@ class SimulationResult:
 
         Returns the matplotlib figure; with ``path``, also writes it as PNG.
         """
-        from halfcar.io.plots import _save, response_figure
+        from halfcar.io.plots import save_figure, response_figure
 
         fig = response_figure({"run": self}, {"run": self.metrics()}, title)
         if path is not None:
-            _save(fig, path)
+            save_figure(fig, path)
         return fig
 
     def to_hdf5(self, path, force=False, name="run"):
         """Write this run alone to an HDF5 results file (:mod:`halfcar.results`)."""
-        from halfcar.io.hdf5 import run_parameters, write_results
+        from halfcar.io.hdf5 import write_results
 
-        params = run_parameters(self.vehicle, self.road, self.speed, self.duration, self.dt)
-        return write_results(path, "", name, [(name, self, params, self.metrics())],
+        return write_results(path, "", name, [(name, self, self.metrics())],
                              force=force)

@@ -1,11 +1,13 @@
-"""``simulate()``: validate, assemble, run the kernel, name the results."""
+"""The simulator: one car's compiled form (:class:`Simulator`) and ``simulate()``."""
 
 from functools import lru_cache
 
 import numpy as np
 
 from halfcar.base import validate
-from halfcar.simulation.assembly import assemble_half_car, metric_observers
+from halfcar.simulation.assembly import assemble, metric_observers
+from halfcar.simulation.elements import TYRE_CONTACT
+from halfcar.simulation.kernel_settings import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
 from halfcar.core import status as st
 from halfcar.core import metrics as mt
 from halfcar.core.outputs import reconstruct
@@ -15,14 +17,6 @@ from halfcar.base.errors import SimulationError
 from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
 from halfcar.model.road import Road, schedule
 from halfcar.model.vehicle import Vehicle
-
-#: Longest bracket (guards tested only at its ends), as a fraction of the
-#: regime's shortest period: DESIGN.md §4 "no missed events".
-BRACKET_FRACTION = 1.0 / 16.0
-#: Most switching events before one interval completes without a switch.
-MAX_CLUSTER = 64
-#: Most regimes a cache holds at once.
-MAX_SLOTS = 32
 
 # simulate() keeps the whole trajectory: the in-kernel metrics stay off.
 _NO_METRICS = np.zeros(mt.N_PARAMS + mt.ACC_SIZE)
@@ -40,60 +34,9 @@ _MESSAGES = {
         "kernel holds (internal limit)"),
 }
 
-
-# Models and roads are frozen and hashable: assemble and schedule once.
-_assemble = lru_cache(maxsize=256)(assemble_half_car)
-_schedule = lru_cache(maxsize=256)(schedule)
-
-
-def _new_cache(asm, n_obs=None):
-    ne = len(asm.element_names)
-    n_obs = len(asm.observer_names) if n_obs is None else n_obs
-    return new_cache_buffers(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
-                             2 * ne + n_obs, n_obs, MAX_SLOTS)
-
-
-@lru_cache(maxsize=64)
-def _regime_cache(vehicle, dt):
-    """The regime cache of one car and output step (kept across runs): its
-    float64 and int64 buffers."""
-    return _new_cache(_assemble(vehicle))
-
-
-@lru_cache(maxsize=64)
-def _metric_cache(vehicle):
-    """The regime cache of one car's metrics runs (no output grid)."""
-    return _new_cache(_assemble(vehicle), mt.N_METRIC_OBSERVERS)
-
-
-# Kernel inputs by (assembly, schedule, observers), the first two lru-cached
-# and immutable: the element tables, the road schedule and the start state
-# (the car at rest in static equilibrium, q = E y(0-)), packed once. Held
-# with the objects, so an id is never mistaken for another's.
-_INPUTS = {}
-
-
-def _packed_inputs(asm, sched, metrics=False):
-    """``(real, ints, n_elements, n_breakpoints, 2 nq)`` of (asm, sched), with
-    the observers of a metrics run if ``metrics``."""
-    key = (id(asm), id(sched), metrics)
-    hit = _INPUTS.get(key)
-    if hit is not None and hit[0] is asm and hit[1] is sched:
-        return hit[2]
-    if len(_INPUTS) >= 512:
-        _INPUTS.clear()
-    q0 = asm.equilibrium(sched.initial_height)
-    obs_row, obs_value_row = metric_observers(asm) if metrics else (asm.obs_row,
-                                                                   asm.obs_value_row)
-    packed = pack_inputs(
-        asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
-        asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
-        obs_row, obs_value_row, asm.offset, asm.nominal_branch,
-        q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
-        sched.time, sched.axle, sched.height, sched.jump, sched.rate)
-    packed = (*packed, asm.n_branch.shape[0], sched.time.shape[0], 2 * asm.n_coordinates)
-    _INPUTS[key] = (asm, sched, packed)
-    return packed
+#: Most road schedules (with their packed inputs) and regime caches one
+#: Simulator keeps.
+_MAX_SCHEDULES, _MAX_CACHES = 64, 8
 
 
 def _raise(code, out_real, where="simulate"):
@@ -104,83 +47,241 @@ def _raise(code, out_real, where="simulate"):
         code, fail_time)
 
 
-def run_kernel(asm, sched, dt, n_out, cache=None):
-    """Run the integrator on an assembly and a road schedule.
+class Simulator:
+    """One car in its compiled form: the owner of everything a run reuses.
 
-    Returns ``(state, branch_start, events, extrema)`` as kernel arrays:
-    ``state`` (n_out, 2 nq) relative to ``E y``; ``events`` =
-    (time, element, branch); ``extrema`` = (time, observer, value, kind).
-    Raises :class:`SimulationError` for a non-zero status. ``cache``: a
-    regime cache for this assembly and ``dt`` (:func:`_regime_cache`; a
-    fresh one if None).
-    """
-    if cache is None:
-        cache = _new_cache(asm)
-    real_in, int_in, ne, n_breaks, n_state = _packed_inputs(asm, sched)
-    state = np.empty((n_out, n_state))
-    capacity = 64 + 8 * n_breaks + int(n_out * dt * 16)
-    while True:
-        out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
-        out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
-        code = integrate_packed(real_in, int_in, dt, n_out, BRACKET_FRACTION,
-                                MAX_CLUSTER, cache[0], cache[1], state, True,
-                                _NO_METRICS, out_real, out_int)
-        if code == st.OK:
-            break
-        if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
-            _raise(code, out_real)
-        capacity *= 4
-    n_ev, n_ex = out_int.item(0), out_int.item(1)
-    # Row r of an event buffer starts at head + r capacity (flat slices: a
-    # reshape first would cost as much again). Rows: SWITCH_TIME,
-    # EXTREMUM_TIME, EXTREMUM_VALUE; SWITCH_ELEMENT, SWITCH_BRANCH,
-    # EXTREMUM_OBSERVER, EXTREMUM_KIND (halfcar.core.integrator).
-    r, i = OUT_REAL_HEAD, OUT_INT_HEAD + ne
-    c = capacity
-    return (state, out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne],
-            (out_real[r:r + n_ev], out_int[i:i + n_ev], out_int[i + c:i + c + n_ev]),
-            (out_real[r + c:r + c + n_ex], out_int[i + 2 * c:i + 2 * c + n_ex],
-             out_real[r + 2 * c:r + 2 * c + n_ex], out_int[i + 3 * c:i + 3 * c + n_ex]))
-
-
-def run_metrics(vehicle, road, speed, duration, residual_window, event_window, band):
-    """The in-kernel flat-ride metrics of one run (no output grid).
+    Holds the car's :class:`~halfcar.simulation.assembly.Assembly` (the
+    kernel's tables), the road schedules of the runs asked of it with their
+    packed kernel inputs, and one regime cache per output step (the matrix
+    exponentials and series of the regimes met so far). Reusing a Simulator
+    makes a repeated run cost only the kernel; :meth:`of` gives the shared
+    one of a vehicle, which :func:`simulate` uses.
 
     Parameters
     ----------
     vehicle : Vehicle
-    road : Road
-    speed, duration : float
-        m/s, s (validated by the caller).
-    residual_window, event_window : float
-        Window lengths (s).
-    band : float
-        Hysteresis of the peak count (m) (:func:`halfcar.core.metrics.count_peak`).
-
-    Returns
-    -------
-    params, acc : ndarray
-        The metric parameters and accumulator (:mod:`halfcar.core.metrics`).
-        The run stops once every metric is final (``acc[T_END]``).
     """
-    asm = _assemble(vehicle)
-    sched = _schedule(road, speed, vehicle.wheelbase, duration)
-    real_in, int_in, ne, _, n_state = _packed_inputs(asm, sched, metrics=True)
-    cache = _metric_cache(vehicle)
-    metric = np.empty(mt.N_PARAMS + mt.ACC_SIZE)
-    params, acc = metric[:mt.N_PARAMS], metric[mt.N_PARAMS:]
-    mt.set_params(params, road.start / speed, (road.start + vehicle.wheelbase) / speed,
-                  event_window, residual_window, road.final_height, band)
-    mt.reset_metric_acc(acc)
-    capacity = 64  # rings: a metrics run keeps only the newest events
-    out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
-    out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
-    code = integrate_packed(real_in, int_in, duration, 2, BRACKET_FRACTION, MAX_CLUSTER,
-                            cache[0], cache[1], np.empty((0, n_state)), False, metric,
-                            out_real, out_int)
-    if code != st.OK:
-        _raise(code, out_real, "metrics")
-    return params.copy(), acc.copy()
+
+    def __init__(self, vehicle):
+        validate.instance("vehicle", vehicle, Vehicle)
+        self.vehicle = vehicle
+        self.assembly = assemble(vehicle)
+        self._caches = {}     # dt (s), or "metrics" -> regime cache buffers
+        self._schedules = {}  # (road, speed, duration) -> [schedule, inputs, metric inputs]
+
+    @classmethod
+    @lru_cache(maxsize=64)
+    def of(cls, vehicle):
+        """The shared Simulator of ``vehicle`` (the 64 most recent cars are
+        kept; vehicles are frozen, so equal cars share one)."""
+        return cls(vehicle)
+
+    # ---- what a run reuses ----
+
+    def regime_cache(self, dt):
+        """The regime cache of runs with output step ``dt`` (s), or of metrics
+        runs for ``dt = "metrics"``: its float64 and int64 buffers."""
+        cache = self._caches.get(dt)
+        if cache is None:
+            if len(self._caches) >= _MAX_CACHES:
+                self._caches.clear()
+            cache = self.new_regime_cache(metrics=dt == "metrics")
+            self._caches[dt] = cache
+        return cache
+
+    def new_regime_cache(self, metrics=False):
+        """An empty regime cache for this car (of a metrics run if ``metrics``),
+        not kept: its float64 and int64 buffers."""
+        asm = self.assembly
+        n_obs = mt.N_METRIC_OBSERVERS if metrics else len(asm.observer_names)
+        return new_cache_buffers(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
+                                 2 * asm.n_elements + n_obs, n_obs, MAX_SLOTS)
+
+    def _entry(self, road, speed, duration):
+        key = (road, speed, duration)
+        entry = self._schedules.get(key)
+        if entry is None:
+            if len(self._schedules) >= _MAX_SCHEDULES:
+                self._schedules.clear()
+            entry = [schedule(road, speed, self.vehicle.wheelbase, duration), None, None]
+            self._schedules[key] = entry
+        return entry
+
+    def schedule(self, road, speed, duration):
+        """The road schedule of a run (:func:`halfcar.model.road.schedule`)."""
+        return self._entry(road, speed, duration)[0]
+
+    def inputs(self, road, speed, duration, metrics=False):
+        """``(real, ints, n_elements, n_breakpoints, 2 nq)``: the kernel's
+        packed inputs of a run (element tables, road schedule, the start
+        state: at rest in static equilibrium, ``q = E y(0-)``), with the
+        observers of a metrics run if ``metrics``."""
+        entry = self._entry(road, speed, duration)
+        slot = 2 if metrics else 1
+        if entry[slot] is None:
+            asm, sched = self.assembly, entry[0]
+            q0 = asm.equilibrium(sched.initial_height)
+            obs_row, obs_value_row = (metric_observers(asm) if metrics
+                                      else (asm.obs_row, asm.obs_value_row))
+            packed = pack_inputs(
+                asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
+                asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
+                obs_row, obs_value_row, asm.offset, asm.nominal_branch,
+                q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
+                sched.time, sched.axle, sched.height, sched.jump, sched.rate)
+            entry[slot] = (*packed, asm.n_elements, sched.time.shape[0],
+                           2 * asm.n_coordinates)
+        return entry[slot]
+
+    # ---- runs ----
+
+    def run_kernel(self, road, speed, duration, dt, cache=None):
+        """Run the integrator over ``duration`` (s) with output step ``dt`` (s).
+
+        Returns ``(state, branch_start, events, extrema)`` as kernel arrays:
+        ``state`` (n_out, 2 nq) relative to ``E y``; ``events`` = (time,
+        element, branch); ``extrema`` = (time, observer, value, kind).
+        Raises :class:`SimulationError` for a non-zero status. ``cache``: a
+        regime cache for ``dt`` (default: this Simulator's own,
+        :meth:`regime_cache`).
+        """
+        if cache is None:
+            cache = self.regime_cache(dt)
+        n_out = int(round(duration / dt)) + 1
+        real_in, int_in, ne, n_breaks, n_state = self.inputs(road, speed, duration)
+        state = np.empty((n_out, n_state))
+        capacity = 64 + 8 * n_breaks + int(n_out * dt * 16)
+        while True:
+            out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
+            out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
+            code = integrate_packed(real_in, int_in, dt, n_out, BRACKET_FRACTION,
+                                    MAX_CLUSTER, cache[0], cache[1], state, True,
+                                    _NO_METRICS, out_real, out_int)
+            if code == st.OK:
+                break
+            if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
+                _raise(code, out_real)
+            capacity *= 4
+        n_ev, n_ex = out_int.item(0), out_int.item(1)
+        # Row r of an event buffer starts at head + r capacity (flat slices: a
+        # reshape first would cost as much again). Rows: SWITCH_TIME,
+        # EXTREMUM_TIME, EXTREMUM_VALUE; SWITCH_ELEMENT, SWITCH_BRANCH,
+        # EXTREMUM_OBSERVER, EXTREMUM_KIND (halfcar.core.integrator).
+        r, i = OUT_REAL_HEAD, OUT_INT_HEAD + ne
+        c = capacity
+        return (state, out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne],
+                (out_real[r:r + n_ev], out_int[i:i + n_ev], out_int[i + c:i + c + n_ev]),
+                (out_real[r + c:r + c + n_ex], out_int[i + 2 * c:i + 2 * c + n_ex],
+                 out_real[r + 2 * c:r + 2 * c + n_ex], out_int[i + 3 * c:i + 3 * c + n_ex]))
+
+    def metrics(self, road, speed, duration, residual_window, event_window, band):
+        """The in-kernel flat-ride metrics of one run (no output grid).
+
+        Parameters
+        ----------
+        road : Road
+        speed, duration : float
+            m/s, s (validated by the caller).
+        residual_window, event_window : float
+            Window lengths (s).
+        band : float
+            Hysteresis of the peak count (m) (:func:`halfcar.core.metrics.count_peak`).
+
+        Returns
+        -------
+        params, acc : ndarray
+            The metric parameters and accumulator (:mod:`halfcar.core.metrics`).
+            The run stops once every metric is final (``acc[T_END]``).
+        """
+        real_in, int_in, ne, _, n_state = self.inputs(road, speed, duration, metrics=True)
+        cache = self.regime_cache("metrics")
+        wheelbase = self.vehicle.wheelbase
+        metric = np.empty(mt.N_PARAMS + mt.ACC_SIZE)
+        params, acc = metric[:mt.N_PARAMS], metric[mt.N_PARAMS:]
+        mt.set_params(params, road.start / speed, (road.start + wheelbase) / speed,
+                      event_window, residual_window, road.final_height, band)
+        mt.reset_metric_acc(acc)
+        capacity = 64  # rings: a metrics run keeps only the newest events
+        out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
+        out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
+        code = integrate_packed(real_in, int_in, duration, 2, BRACKET_FRACTION, MAX_CLUSTER,
+                                cache[0], cache[1], np.empty((0, n_state)), False, metric,
+                                out_real, out_int)
+        if code != st.OK:
+            _raise(code, out_real, "metrics")
+        return params.copy(), acc.copy()
+
+    def simulate(self, road, speed, duration, dt):
+        """:func:`simulate` for this Simulator's vehicle (same parameters)."""
+        validate.instance("road", road, Road)
+        speed = validate.real("speed", speed, "m/s", gt=0.0)
+        duration = validate.real("duration", duration, "s", gt=0.0)
+        dt = validate.real("dt", dt, "s", gt=0.0)
+        if dt > duration:
+            raise ValueError(f"dt = {dt!r} s: must be <= duration ({duration!r} s)")
+        n_out = validate.grid_steps(duration, dt) + 1
+        duration_grid = (n_out - 1) * dt
+        sched = self.schedule(road, speed, duration_grid)
+        state, branch_start, (ev_t, ev_elem, ev_branch), ex = self.run_kernel(
+            road, speed, duration_grid, dt)
+        return self._result(road, speed, duration, dt, sched, state, branch_start,
+                            ev_t, ev_elem, ev_branch, ex)
+
+    def _result(self, road, speed, duration, dt, sched, state, branch_start,
+                ev_t, ev_elem, ev_branch, ex):
+        asm = self.assembly
+        n_out = state.shape[0]
+        events = tuple(
+            SwitchEvent(float(ev_t[i]), asm.element_names[ev_elem[i]],
+                        asm.branch_names[ev_elem[i]][ev_branch[i]],
+                        asm.element_kinds[ev_elem[i]])
+            for i in range(ev_t.size))
+        ex_t, ex_obs, ex_value, ex_kind = ex
+        extrema = {}
+        for o, name in enumerate(asm.observer_names):
+            keep = np.flatnonzero(ex_obs == o)
+            order = keep[np.argsort(ex_t[keep], kind="stable")]
+            extrema[name] = Extrema(ex_t[order], ex_value[order], ex_kind[order])
+
+        t = np.arange(n_out) * dt
+        nq, nr = asm.offset.shape
+        ne = asm.n_elements
+        x, xd, qdd = (np.empty((n_out, nq)) for _ in range(3))
+        y, yd = np.empty((n_out, nr)), np.empty((n_out, nr))
+        branch = np.empty((n_out, ne), dtype=np.int64)
+        w, damper_force, force = (np.empty((n_out, ne)) for _ in range(3))
+        reconstruct(state, dt, asm.offset, asm.minv, asm.elem_a, asm.elem_b,
+                    asm.br_k, asm.br_c, asm.br_f0, sched.initial_height,
+                    sched.initial_rate, sched.time, sched.axle, sched.height,
+                    sched.rate, branch_start, ev_t, ev_elem, ev_branch,
+                    x, xd, y, yd, branch, w, damper_force, force, qdd)
+        dampers = asm.dampers
+        extra = {}
+        if asm.has_wheels:
+            tyres = asm.tyres
+            extra = dict(wheel=x[:, 2:4], wheel_velocity=xd[:, 2:4],
+                         tyre_force=asm.tyre_loads - force[:, tyres],
+                         contact=branch[:, tyres] == TYRE_CONTACT)
+        stops = asm.bump_stops
+        if any(s is not None for s in stops):
+            extra["bump_stop_force"] = np.column_stack(
+                [np.zeros(n_out) if s is None else force[:, s] for s in stops])
+        return SimulationResult(
+            t=t, front=x[:, 0], rear=x[:, 1],
+            front_velocity=xd[:, 0], rear_velocity=xd[:, 1],
+            front_acceleration=qdd[:, 0], rear_acceleration=qdd[:, 1],
+            road_front=y[:, 0], road_rear=y[:, 1],
+            road_front_rate=yd[:, 0], road_rear_rate=yd[:, 1],
+            damper_velocity=w[:, dampers], damper_force=damper_force[:, dampers],
+            damper_branch=branch[:, dampers], events=events, extrema=extrema,
+            vehicle=self.vehicle, road=road, speed=speed, duration=duration, dt=dt,
+            branch_names=tuple(asm.branch_names[e] for e in dampers), **extra)
+
+
+def run_metrics(vehicle, road, speed, duration, residual_window, event_window, band):
+    """:meth:`Simulator.metrics` of the shared Simulator of ``vehicle``."""
+    return Simulator.of(vehicle).metrics(road, speed, duration, residual_window,
+                                         event_window, band)
 
 
 def simulate(vehicle, road, speed, duration, dt):
@@ -218,61 +319,4 @@ def simulate(vehicle, road, speed, duration, dt):
         The integrator stopped (an internal limit; a valid car never does).
     """
     validate.instance("vehicle", vehicle, Vehicle)
-    validate.instance("road", road, Road)
-    speed = validate.real("speed", speed, "m/s", gt=0.0)
-    duration = validate.real("duration", duration, "s", gt=0.0)
-    dt = validate.real("dt", dt, "s", gt=0.0)
-    if dt > duration:
-        raise ValueError(f"dt = {dt!r} s: must be <= duration ({duration!r} s)")
-    n_out = validate.grid_steps(duration, dt) + 1
-    asm = _assemble(vehicle)
-    sched = _schedule(road, speed, vehicle.wheelbase, (n_out - 1) * dt)
-    state, branch_start, (ev_t, ev_elem, ev_branch), ex = run_kernel(
-        asm, sched, dt, n_out, _regime_cache(vehicle, dt))
-
-    events = tuple(
-        SwitchEvent(float(ev_t[i]), asm.element_names[ev_elem[i]],
-                    asm.branch_names[ev_elem[i]][ev_branch[i]], asm.element_kinds[ev_elem[i]])
-        for i in range(ev_t.size))
-    ex_t, ex_obs, ex_value, ex_kind = ex
-    extrema = {}
-    for o, name in enumerate(asm.observer_names):
-        keep = np.flatnonzero(ex_obs == o)
-        order = keep[np.argsort(ex_t[keep], kind="stable")]
-        extrema[name] = Extrema(ex_t[order], ex_value[order], ex_kind[order])
-
-    t = np.arange(n_out) * dt
-    nq, nr = asm.offset.shape
-    ne = len(asm.element_names)
-    x, xd, qdd = (np.empty((n_out, nq)) for _ in range(3))
-    y, yd = np.empty((n_out, nr)), np.empty((n_out, nr))
-    branch = np.empty((n_out, ne), dtype=np.int64)
-    w, damper_force, force = (np.empty((n_out, ne)) for _ in range(3))
-    reconstruct(state, dt, asm.offset, asm.minv, asm.elem_a, asm.elem_b,
-                asm.br_k, asm.br_c, asm.br_f0, sched.initial_height,
-                sched.initial_rate, sched.time, sched.axle, sched.height,
-                sched.rate, branch_start, ev_t, ev_elem, ev_branch,
-                x, xd, y, yd, branch, w, damper_force, force, qdd)
-    kinds = np.array(asm.element_kinds)
-    dampers = np.flatnonzero(kinds == "damper")
-    extra = {}
-    if nq == 4:
-        tyres = np.flatnonzero(kinds == "tyre")
-        loads = asm.br_f0[tyres, 0]  # the airborne branch carries -P: f0 = P
-        extra = dict(wheel=x[:, 2:4], wheel_velocity=xd[:, 2:4],
-                     tyre_force=loads - force[:, tyres], contact=branch[:, tyres] == 2)
-    stops = [np.flatnonzero((kinds == "bump stop") & (np.array(asm.element_names) == a))
-             for a in ("front", "rear")]
-    if any(s.size for s in stops):
-        extra["bump_stop_force"] = np.column_stack(
-            [force[:, s[0]] if s.size else np.zeros(n_out) for s in stops])
-    return SimulationResult(
-        t=t, front=x[:, 0], rear=x[:, 1],
-        front_velocity=xd[:, 0], rear_velocity=xd[:, 1],
-        front_acceleration=qdd[:, 0], rear_acceleration=qdd[:, 1],
-        road_front=y[:, 0], road_rear=y[:, 1],
-        road_front_rate=yd[:, 0], road_rear_rate=yd[:, 1],
-        damper_velocity=w[:, dampers], damper_force=damper_force[:, dampers],
-        damper_branch=branch[:, dampers], events=events, extrema=extrema,
-        vehicle=vehicle, road=road, speed=speed, duration=duration, dt=dt,
-        branch_names=tuple(asm.branch_names[e] for e in dampers), **extra)
+    return Simulator.of(vehicle).simulate(road, speed, duration, dt)

@@ -25,7 +25,7 @@ Sources of the numbers
   (Hz; Q1 = Q2 = 1/sqrt(2); gain K = 1 for all three.)
 * The transfer function is checked against the one-third-octave weighting
   factors of ISO 2631-1 Table 3 (Wk, Wd) and Table 4 (We); see
-  ``tests/test_iso2631.py``.
+  ``tests/standards/test_iso2631.py``.
 * Comfort reactions: ISO 2631-1 Annex C (C.2.3).
 """
 

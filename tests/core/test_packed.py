@@ -8,7 +8,7 @@ same bits), and the cache's documented shapes and initial values.
 import numpy as np
 
 import halfcar as hc
-from halfcar.simulation import simulator as simulation
+from halfcar.simulation.simulator import Simulator
 from halfcar.core.integrator import integrate
 from halfcar.core.metrics import ACC_SIZE, N_PARAMS
 from halfcar.core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs,
@@ -30,8 +30,8 @@ def _car(wheels=False):
 
 
 def _inputs(vehicle, road, speed=7.5, duration=2.0):
-    asm = simulation._assemble(vehicle)
-    sched = simulation._schedule(road, speed, vehicle.wheelbase, duration)
+    sim = Simulator(vehicle)
+    asm, sched = sim.assembly, sim.schedule(road, speed, duration)
     q0 = asm.equilibrium(sched.initial_height)
     arrays = [getattr(asm, name) for name in _NAMES] + [
         q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,

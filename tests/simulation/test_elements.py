@@ -105,7 +105,7 @@ def test_bump_stop_conserves_energy_and_engages_past_its_travel():
     (lambda: hc.MultiSlopeDamper((1.0, 2.0), (0.2, 0.1), (1.0,), ()), ["knees"]),
     (lambda: hc.MultiSlopeDamper((-1.0,), (), (1.0,), ()), ["extension_slopes[0]", "-1.0"]),
     (lambda: hc.BumpStop(0.0, 1e5), ["BumpStop.compression_travel", "> 0"]),
-    (lambda: hc.Wheel(40.0, 0.0), ["Wheel.tire_stiffness", "N/m"]),
+    (lambda: hc.Wheel(40.0, 0.0), ["Wheel.tyre_stiffness", "N/m"]),
 ])
 def test_bad_elements(make, words):
     with pytest.raises(ValueError) as err:

@@ -8,7 +8,7 @@ from halfcar.analysis.comfort import comfort
 from halfcar.analysis.frequency import frequency_response
 from halfcar.standards.iso2631 import weighting_response
 
-from .conftest import coupled_bilinear_car
+from ..conftest import coupled_bilinear_car
 
 
 def test_sine_road_weighted_rms_matches_transmissibility_times_wk():

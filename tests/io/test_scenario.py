@@ -11,7 +11,7 @@ import halfcar as hc
 from halfcar.analysis.chart import stiffness_ratio
 from halfcar.io.scenario import ScenarioError, load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 BASE = """
 name = "t"

@@ -10,7 +10,7 @@ from halfcar.analysis.chart_check import check_chart, check_table
 from halfcar.analysis.drive import drive
 from halfcar.analysis.sweep import design, sweep
 
-from .conftest import corner_car
+from ..conftest import corner_car
 
 SPEEDS = np.array([20.0, 28.0, 60.0]) / 3.6
 RATIOS = np.array([0.9, 1.2, 1.6])

@@ -21,7 +21,7 @@ from halfcar.io.hdf5 import read_results
 
 from .test_scenario import BASE
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def scenario(tmp_path, text=BASE, name="s.toml"):
@@ -64,9 +64,9 @@ def test_existing_figures_are_not_clobbered_without_force(tmp_path, capsys):
 
 def test_force_replaces_the_whole_set_and_no_stale_figure_survives(tmp_path, capsys):
     wheels = BASE.replace("[vehicle.rear]",
-                          "wheel = { mass = 40.0, tire_stiffness = 2e5 }\n[vehicle.rear]").replace(
+                          "wheel = { mass = 40.0, tyre_stiffness = 2e5 }\n[vehicle.rear]").replace(
         "stiffness_ratio = 1.234\n", "stiffness_ratio = 1.234\nwheel = { mass = 45.0, "
-        "tire_stiffness = 2e5 }\n")
+        "tyre_stiffness = 2e5 }\n")
     out = tmp_path / "r.h5"
     assert cli.main(["run", str(scenario(tmp_path, wheels, "w.toml")), "-o", str(out)]) == 0
     assert (tmp_path / "r" / "wheels.png").exists()
@@ -209,7 +209,7 @@ def test_a_bug_is_exit_1_with_a_hint_to_report_it(tmp_path, capsys, monkeypatch)
 
 
 def test_input_errors_are_never_exit_1(tmp_path, capsys):
-    # (The table of bad scenarios is tests/test_bad_scenarios.py.)
+    # (The table of bad scenarios is tests/cli/test_bad_scenarios.py.)
     assert cli.main(["run", str(tmp_path / "missing.toml")]) == 2
     assert "cannot read" in capsys.readouterr().err
     assert cli.main(["plot", str(tmp_path / "missing.h5")]) == 2

@@ -18,9 +18,9 @@ from .test_coupled import road_in_time
 MU = (40.0, 45.0)
 
 
-def car4(tire_damping=0.0, kt=2.0e5, mu=MU, di=1.1):
+def car4(tyre_damping=0.0, kt=2.0e5, mu=MU, di=1.1):
     def susp(k, ext, comp, m):
-        return hc.Suspension(k, hc.Damper(ext, comp), wheel=hc.Wheel(m, kt, tire_damping))
+        return hc.Suspension(k, hc.Damper(ext, comp), wheel=hc.Wheel(m, kt, tyre_damping))
     return hc.Vehicle(1500.0, 1.144, 1.456, susp(32000.0, 2600.0, 1000.0, mu[0]),
                       susp(38000.0, 2400.0, 900.0, mu[1]), dynamic_index=di)
 
@@ -40,7 +40,7 @@ def compare(car, road, speed, duration, height, dt=5e-4):
         [car.front.stiffness, car.rear.stiffness],
         [car.front.damper.extension, car.rear.damper.extension],
         [car.front.damper.compression, car.rear.damper.compression],
-        [x.tire_stiffness for x in w], [x.tire_damping for x in w], times, heights, res.t)
+        [x.tyre_stiffness for x in w], [x.tyre_damping for x in w], times, heights, res.t)
     body = np.column_stack([res.front, res.rear])
     assert np.max(np.abs(body - ref["x"])) <= 1e-8 * height
     assert np.max(np.abs(res.wheel - ref["u"])) <= 1e-8 * height
@@ -80,10 +80,10 @@ def test_pothole_lift_off_and_landing():
     assert np.all(res.tyre_force[~res.contact] == 0.0) and np.all(res.tyre_force[res.contact] > 0)
 
 
-@pytest.mark.parametrize("tire_damping", [0.0, 300.0])
-def test_large_bump_lift_off_with_tyre_damping(tire_damping):
+@pytest.mark.parametrize("tyre_damping", [0.0, 300.0])
+def test_large_bump_lift_off_with_tyre_damping(tyre_damping):
     # Smooth road (no jumps): tyre damping enters lift-off and landing.
-    compare(car4(tire_damping), hc.Bump(0.12, 0.5, at=1.0), 40 / 3.6, 2.0, 0.12)
+    compare(car4(tyre_damping), hc.Bump(0.12, 0.5, at=1.0), 40 / 3.6, 2.0, 0.12)
 
 
 def test_stiff_tyres_and_light_wheels_approach_the_two_dof_car():

@@ -7,7 +7,7 @@ import pytest
 import halfcar as hc
 from halfcar.analysis.frequency import frequency_response
 
-from .conftest import coupled_bilinear_car
+from ..conftest import coupled_bilinear_car
 
 
 def steady_amplitude(t, x, f, start):

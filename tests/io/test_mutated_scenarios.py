@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from halfcar import cli
 from halfcar.io.publish import TEMP_PREFIX
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
 #: The command each shipped scenario is for (besides check).
 COMMAND = {"chart-check": "sweep", "chart-dynamic-index": "sweep", "smart-drive": "drive",
@@ -152,4 +152,4 @@ def test_mutated_scenarios_exit_0_or_2_and_write_nothing_on_2(tmp_path_factory, 
             assert not written(folder), (source.name, kind, written(folder))
             assert not list(folder.rglob(TEMP_PREFIX + "*"))
         if args[0] == "check" and code == 2:
-            break  # the command refuses it too (tests/test_bad_scenarios.py)
+            break  # the command refuses it too (tests/cli/test_bad_scenarios.py)

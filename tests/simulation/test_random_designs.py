@@ -1,6 +1,6 @@
 """Every valid design runs, and a sample of them matches the oracle.
 
-Designs: tests/simulate/designs.py (every car and road kind halfcar has).
+Designs: tests/simulation/designs.py (every car and road kind halfcar has).
 Oracle: tests/oracles/pitch_plane.py (solve_ivp DOP853 at rtol 1e-12 on the
 model written from first principles, restarted at every regime change).
 Tolerance against the oracle: 1e-8 of the road's height on the body (and

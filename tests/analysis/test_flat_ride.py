@@ -17,8 +17,8 @@ from scipy.optimize import brentq
 import halfcar as hc
 from halfcar.analysis.sweep import run_designs, sweep
 
-from .conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car, coupled_bilinear_car
-from .oracles.pitch_plane import Corner, DamperLaw, pitch_square_integral, simulate_oracle
+from ..conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car, coupled_bilinear_car
+from ..oracles.pitch_plane import Corner, DamperLaw, pitch_square_integral, simulate_oracle
 
 H = 0.05
 
@@ -66,7 +66,7 @@ def oracle_of(car, road, speed, duration):
             d.extension, d.compression)
         w = s.wheel
         return Corner(s.stiffness, law, None if w is None else
-                      (w.mass, w.tire_stiffness, w.tire_damping))
+                      (w.mass, w.tyre_stiffness, w.tyre_damping))
     s, h = road.points()
     t = np.linspace(0.0, duration, 11)
     return simulate_oracle(car.mass, car.a1, car.a2, car.dynamic_index * car.a1 * car.a2,

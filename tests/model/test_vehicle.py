@@ -8,7 +8,7 @@ import pytest
 
 import halfcar as hc
 
-from .conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car
+from ..conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car
 
 
 def test_geometry_and_corner_masses(sedan):

@@ -1,7 +1,7 @@
 """Bad scenarios, table-driven: exit 2 naming the key, nothing written, and
 ``halfcar check`` refusing the same file with the same key.
 
-Each case edits the shared base scenario (tests/test_scenario.py ``BASE``)
+Each case edits the shared base scenario (tests/io/test_scenario.py ``BASE``)
 in one way; the command is the one that reads the edited part.
 """
 
@@ -10,7 +10,7 @@ import pytest
 from halfcar import cli
 from halfcar.io.publish import TEMP_PREFIX
 
-from .test_scenario import BASE
+from ..io.test_scenario import BASE
 
 SWEEP = '\n[sweep]\nspeed_kmh = { start = 20.0, stop = 60.0, num = 3 }\n' \
         'stiffness_ratio = { start = 0.9, stop = 1.5, num = 3 }\n'
@@ -52,7 +52,7 @@ CASES = [
     ("tiny dt", replace("dt = 0.001", "dt = 1e-300"), "run", ["run.dt", "output steps"], {}),
     ("a1 out of proportion", replace("a1 = 1.144", "a1 = 1e300"), "run", ["vehicle", "a1 = 1e+300 m", "proportion"], {}),
     ("mass too small", replace("mass = 1500.0", "mass = 1e-300"), "run", ["vehicle", "mass = 1e-300 kg"], {}),
-    ("a wheel on one axle", replace("[vehicle.rear]", "wheel = { mass = 40.0, tire_stiffness = 2e5 }\n[vehicle.rear]"), "run", ["vehicle", "Wheel on both"], {}),
+    ("a wheel on one axle", replace("[vehicle.rear]", "wheel = { mass = 40.0, tyre_stiffness = 2e5 }\n[vehicle.rear]"), "run", ["vehicle", "Wheel on both"], {}),
     ("dt not dividing", replace("dt = 0.001", "dt = 0.3"), "run", ["run.dt", "does not divide"], {}),
     ("dt above duration", replace("dt = 0.001", "dt = 3.0"), "run", ["run.dt", "<= run.duration"], {}),
     ("negative mass", replace("mass = 1500.0", "mass = -1.0"), "run", ["vehicle.mass", "out of range"], {}),
@@ -79,7 +79,7 @@ CASES = [
     ("seat position a string", append('[comfort]\nseat_position = "front"\n'), "run", ["comfort.seat_position", "number"], {}),
     ("not TOML", append("this is [not toml\n"), "run", ["not valid TOML"], {}),
     ("two pitch parameters", replace("dynamic_index = 1.0", "dynamic_index = 1.0\npitch_radius = 1.2"), "run", ["vehicle", "at most one of dynamic_index"], {}),
-    ("tyre of zero stiffness", lambda t: t.replace("[vehicle.rear]", "wheel = { mass = 40.0, tire_stiffness = 0.0 }\n[vehicle.rear]").replace('stiffness_ratio = 1.234\n', 'stiffness_ratio = 1.234\nwheel = { mass = 45.0, tire_stiffness = 2e5 }\n'), "run", ["vehicle.front.wheel.tire_stiffness", "> 0"], {}),
+    ("tyre of zero stiffness", lambda t: t.replace("[vehicle.rear]", "wheel = { mass = 40.0, tyre_stiffness = 0.0 }\n[vehicle.rear]").replace('stiffness_ratio = 1.234\n', 'stiffness_ratio = 1.234\nwheel = { mass = 45.0, tyre_stiffness = 2e5 }\n'), "run", ["vehicle.front.wheel.tyre_stiffness", "> 0"], {}),
     ("bump stop travel negative", replace("[vehicle.rear]", "bump_stop = { compression_travel = -0.02, stiffness = 1e5 }\n[vehicle.rear]"), "run", ["vehicle.front.bump_stop.compression_travel", "> 0"], {}),
     ("sweep range backwards", append(SWEEP.replace("stop = 60.0", "stop = 10.0")), "sweep", ["sweep.speed_kmh.stop", "start"], {}),
     ("sweep third values and range", append(SWEEP + 'third = { name = "dynamic_index", values = [0.9, 1.1], start = 0.8 }\n'), "sweep", ["sweep.third", "values, start"], {}),

@@ -10,7 +10,7 @@ import halfcar as hc
 from halfcar.analysis import chart
 from halfcar.analysis.flat_ride import flat_ride_metrics
 
-from .conftest import ideal_peaks
+from ..conftest import ideal_peaks
 
 
 def test_design_example():

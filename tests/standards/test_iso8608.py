@@ -9,7 +9,7 @@ from scipy import integrate
 import halfcar as hc
 from halfcar.standards import iso8608 as iso
 
-from .conftest import corner_car
+from ..conftest import corner_car
 
 
 def test_class_psd_values_and_shape():

@@ -12,9 +12,9 @@ import halfcar as hc
 from halfcar import cli
 from halfcar.io.hdf5 import read_results
 
-from .test_scenario import BASE, write
+from ..io.test_scenario import BASE, write
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_run_writes_results_and_figures(tmp_path, capsys):
@@ -90,7 +90,7 @@ def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr(results, "_write_case", explode)
     with pytest.raises(Boom):
-        results.write_results(tmp_path / "x.h5", "", "x", [("a", res, {}, None)])
+        results.write_results(tmp_path / "x.h5", "", "x", [("a", res, None)])
     assert list(tmp_path.iterdir()) == []
 
 
