@@ -14,11 +14,11 @@ from halfcar.simulation.assembly import assemble
 
 
 def _linear_tables(asm, damping):
-    ne = len(asm.element_names)
-    k = asm.br_k[np.arange(ne), asm.nominal_branch]
-    c = asm.br_c[np.arange(ne), asm.nominal_branch].copy()
-    for e, kind in enumerate(asm.element_kinds):
-        if kind == "damper" and damping == "mean":
+    every = np.arange(asm.n_elements)
+    k = asm.br_k[every, asm.nominal_branch]
+    c = asm.br_c[every, asm.nominal_branch].copy()
+    if damping == "mean":
+        for e in asm.dampers:
             c[e] = 0.5 * (asm.br_c[e, 0] + asm.br_c[e, asm.n_branch[e] - 1])
     return k, c
 
@@ -64,7 +64,7 @@ def frequency_response(vehicle, frequency, speed, seat_position=None, damping="e
     p = vehicle.a1 if seat_position is None else validate.real("seat_position", seat_position, "m")
     out = {key: np.empty(f.size, dtype=complex) for key in
            ("front", "rear", "bounce", "pitch", "seat_acceleration")}
-    if asm.n_coordinates == 4:
+    if asm.has_wheels:
         out["wheel_front"] = np.empty(f.size, dtype=complex)
         out["wheel_rear"] = np.empty(f.size, dtype=complex)
     for i, fi in enumerate(f):
@@ -76,6 +76,6 @@ def frequency_response(vehicle, frequency, speed, seat_position=None, damping="e
         out["bounce"][i] = (vehicle.a2 * q[0] + vehicle.a1 * q[1]) / l
         out["pitch"][i] = (q[1] - q[0]) / l
         out["seat_acceleration"][i] = -w * w * (q[0] + p / l * (q[1] - q[0]))
-        if asm.n_coordinates == 4:
+        if asm.has_wheels:
             out["wheel_front"][i], out["wheel_rear"][i] = q[2], q[3]
     return out

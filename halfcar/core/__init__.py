@@ -1,5 +1,37 @@
-"""Numba kernels of halfcar: plain float64 arrays, scalars and integer status
-codes in and out; no objects, no I/O, no defaults, SI units.
+"""Numba kernels of halfcar: plain float64 arrays, scalars, the named tuples of
+:mod:`.tables` and integer status codes in and out; no objects, no I/O, no
+defaults, SI units. Nothing here imports the rest of halfcar, h5py,
+matplotlib or tomllib.
 
-Nothing here imports the API, h5py, matplotlib or tomllib.
+The kernel rules, stated once
+-----------------------------
+- **A failure is a status code** (:mod:`.status`), returned at the kernel's
+  one exit; the API above turns it into an exception.
+- **Reference counts cost.** numba counts references to arrays with atomic
+  instructions. An array view made inside the integrator's loop (``a[i]`` of
+  a 2-D array, a slice) costs two of them each time, and so does an array
+  argument of a kernel whose paths leave the array's last use in different
+  places: an early ``return``, a ``break`` out of a ``for`` loop, or a call
+  that may fail (any call numba does not inline). So the hot kernels pass
+  slot indices instead of views, take scalars for the metric calls, have
+  **one exit** (``while`` loops with flags), use their arrays at that exit,
+  and are inlined at numba level where they call each other (the locator).
+- **Work arrays once per call**, before the main loop.
+- **Few arguments from Python.** Each array a kernel takes from Python costs
+  an argument check and an unboxing; the integrator's entry takes a few flat
+  buffers (:mod:`.packed`) and cuts its named tables (:mod:`.tables`) from
+  them inside numba.
+- **Inline what measures faster, not more.** Scalar-only helpers
+  (:func:`.integrator._plan_interval`, the jump impulse) are inlined at no
+  cost; the branch-settling block stays inside the integrator's loop
+  because pulled out it measured 18 % slower.
+- **Caches notice only their own file.** numba's on-disk cache notices a
+  change to the file that defines a kernel, not to the kernels it calls from
+  other files: after editing a core module, delete the cached kernels
+  (``find halfcar -name '*.nbi' -delete -o -name '*.nbc' -delete``).
+
+To count the atomic operations of one run, put gdb breakpoints on the
+compiled ``NRT_incref``/``NRT_decref`` and histogram their callers;
+``perf record -e cpu-clock`` with a ``/tmp/perf-PID.map`` of the compiled
+functions shows where the time goes.
 """

@@ -15,8 +15,9 @@ jump passes an impulse through each element's damping
 their branches (:mod:`halfcar.core.settle`). With the in-kernel metrics on,
 each interval also feeds :mod:`halfcar.core.metrics` from its exact series.
 
-Everything is plain arrays: the model reaches the kernel only through the
-element tables built by :mod:`halfcar.assembly`.
+Everything is plain arrays, in the named tuples of :mod:`halfcar.core.tables`
+(which also states the kernel rules): the model reaches the kernel only
+through the element tables built by :mod:`halfcar.simulation.assembly`.
 """
 
 import numpy as np
@@ -32,6 +33,7 @@ from .series import ROW_STRIDE, propagate_series, series_coefficients, series_or
 from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
 from .steps import apply_columns, apply_four_columns
 from . import status as st
+from .tables import N_EVENTS, N_EXTREMA, N_WRITTEN, NO_REGIME, NO_SLOT
 
 
 @jit
@@ -109,6 +111,9 @@ def _record_events(t, branch, old_branch, events, event_ids, n_ev, ring):
 SWITCH_TIME, EXTREMUM_TIME, EXTREMUM_VALUE = 0, 1, 2
 SWITCH_ELEMENT, SWITCH_BRANCH, EXTREMUM_OBSERVER, EXTREMUM_KIND = 0, 1, 2, 3
 
+# ``slot`` after a change of branches: look the regime's slot up (or fill one).
+_LOOKUP = -2
+
 # Ways to cross an interval.
 _BRACKET = 0   # cached map over a whole bracket of output steps
 _ONE_STEP = 1  # cached map over one output step
@@ -117,18 +122,48 @@ _SUB_STEP = 3  # cached map over a whole sub-step (dt longer than a bracket)
 
 
 
+@jit(inline="always")
+def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
+    """How to cross the next interval from ``t`` (the next output is ``k``):
+    ``(mode, t_end, m_steps)``. On the grid, a bracket of as many output
+    steps as the regime's bracket (``mb``), the record and the next road
+    breakpoint ``t_sched`` allow (``_BRACKET``, or ``_ONE_STEP`` for one);
+    otherwise a local series up to the next output, breakpoint or the
+    regime's longest step ``h_max`` (``_SERIES``)."""
+    t_grid = k * dt
+    mode = _SERIES
+    t_end = min(t_grid, t_sched, t + h_max)
+    m_steps = 0
+    if mb > 0 and t == (k - 1) * dt:
+        m_steps = min(mb, n_out - k)
+        if (k - 1 + m_steps) * dt > t_sched:
+            m_steps = min(m_steps, max(int(t_sched / dt) - (k - 1), 0) + 1)
+            while m_steps > 0 and (k - 1 + m_steps) * dt > t_sched:
+                m_steps -= 1
+        if m_steps > 1:
+            mode = _BRACKET
+            t_end = (k - 1 + m_steps) * dt
+        elif m_steps == 1:
+            mode = _ONE_STEP
+            t_end = t_grid
+    return mode, t_end, m_steps
+
+
 @jit
-def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
-              br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
-              branch0, q0, qd0, road_y0, road_slope0,
-              sch_t, sch_axle, sch_height, sch_jump, sch_slope,
-              dt, n_out, bracket_fraction, max_cluster, cache,
+def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
               out_state, keep_trajectory, metric_params, metric_acc,
               branch_start, events, event_ids, counts, fail_time):
     """Integrate an assembled car exactly over ``n_out`` output points.
 
     Parameters
     ----------
+    car : CarTables
+        The assembled car (:mod:`halfcar.core.tables`), fields below.
+    run : RunTables
+        The run's start state and road schedule, fields below.
+
+    Fields of ``car``:
+
     minv : ndarray, shape (nq, nq)
         Inverse mass matrix.
     elem_a, elem_b : ndarray, shapes (ne, nq), (ne, nr)
@@ -150,8 +185,11 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     offset : ndarray, shape (nq, nr)
         ``E``: static coordinates per unit road height; the kernel works in
         ``q - E y`` so round-off scales with the motion, not the road.
-    branch0 : ndarray of int, shape (ne,)
+    nominal_branch : ndarray of int, shape (ne,)
         Initial guess of each branch (settled at ``t = 0``).
+
+    Fields of ``run``:
+
     q0, qd0 : ndarray, shape (nq,)
         State at ``t = 0-`` (m, m/s).
     road_y0, road_slope0 : ndarray, shape (nr,)
@@ -159,6 +197,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     sch_t, sch_axle, sch_height, sch_jump, sch_slope : ndarray, shape (ns,)
         Road breakpoints in time order: time (s, >= 0), input index, height
         after (m), jump (m), rate after (m/s).
+
+    Settings, cache and outputs:
+
     dt : float
         Output step (s).
     n_out : int
@@ -171,7 +212,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         Cluster limit: most switching events before the integrator completes
         one interval without a switch (a guard against a future element
         whose force law is discontinuous; continuous ones never reach it).
-    cache : tuple
+    cache : RegimeCache
         Regime cache from :func:`halfcar.core.regime.new_cache`, for this
         assembly and its observers, ``dt`` and ``bracket_fraction``; filled
         as regimes are met and reusable across runs.
@@ -212,6 +253,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     int
         Status code (:mod:`halfcar.core.status`).
     """
+    (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, br_has_guard,
+     br_guard_row, obs_row, obs_value_row, offset, branch0) = car
+    q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope = run
     nq = minv.shape[0]
     n = 2 * nq
     nr = elem_b.shape[1]
@@ -265,9 +309,9 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     ring = not keep_trajectory
     flat_out = out_state.reshape(out_state.size)
     metrics_on = metric_params[mt.ON] > 0.0
-    counts[0] = 0
-    counts[1] = 0
-    counts[2] = 0
+    counts[N_EVENTS] = 0
+    counts[N_EXTREMA] = 0
+    counts[N_WRITTEN] = 0
     fail_time[0] = 0.0
     n_ev = 0
     n_ex = 0
@@ -294,7 +338,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     t = 0.0
     isch = 0
-    slot = -1
+    slot = NO_SLOT
     status = st.OK
     k = 0
     events_this_step = 0
@@ -352,7 +396,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # As after a switch: a cached regime whose guards clearly keep
             # the flow in needs no full test (most breakpoints move no branch).
             target = slot_of[regime_index(branch, n_branch)]
-            guards_known = target >= 0 and guard_state(
+            guards_known = target != NO_SLOT and guard_state(
                 slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slot_ng, slot_cols, target,
                 z, time_scale, g_val, g_der, zero_mark, g_side, settle_order, True)
             if not guards_known:
@@ -369,7 +413,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 if n_ev < 0:
                     status = st.EVENT_BUFFER_FULL
                     break
-            slot = -2
+            slot = _LOOKUP
 
         if need_refs:
             mt.references(metric_acc, metric_params, t, row_dot(value_rows, mt.OBS_FRONT, z),
@@ -378,14 +422,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                          or metric_acc[mt.R_REF] != metric_acc[mt.R_REF])
 
         # ---- regime lookup (after any change of branches) ----
-        if slot == -2:
+        if slot == _LOOKUP:
             rid = regime_index(branch, n_branch)
             slot = slot_of[rid]
-            if slot < 0:
+            if slot == NO_SLOT:
                 slot = next_slot_box[0]
                 next_slot_box[0] = (slot + 1) % n_slots
-                if slot_regime[slot] >= 0:
-                    slot_of[slot_regime[slot]] = -1
+                if slot_regime[slot] != NO_REGIME:
+                    slot_of[slot_regime[slot]] = NO_SLOT
                 status = fill_slot(slot, branch, minv, elem_a, elem_b, offset,
                                    br_k, br_c, br_f0, br_has_guard, guard_rows,
                                    rate_rows, value_rows, dt, bracket_fraction,
@@ -407,32 +451,14 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 for i in range(n):
                     out_state[k, i] = z[i]
             k += 1
-            counts[2] = k
+            counts[N_WRITTEN] = k
             if k >= n_out:
                 break
 
         # ---- the next interval ----
-        t_grid = k * dt
         t_sched = sch_t[isch] if isch < ns else np.inf
         mb = slot_mb[slot]
-        on_grid = t == (k - 1) * dt
-        mode = _SERIES
-        t_end = min(t_grid, t_sched, t + slot_hmax[slot])
-        m_steps = 0
-        if mb > 0 and on_grid:
-            # As many output steps as the bracket, the record and the next
-            # road breakpoint allow.
-            m_steps = min(mb, n_out - k)
-            if (k - 1 + m_steps) * dt > t_sched:
-                m_steps = min(m_steps, max(int(t_sched / dt) - (k - 1), 0) + 1)
-                while m_steps > 0 and (k - 1 + m_steps) * dt > t_sched:
-                    m_steps -= 1
-            if m_steps > 1:
-                mode = _BRACKET
-                t_end = (k - 1 + m_steps) * dt
-            elif m_steps == 1:
-                mode = _ONE_STEP
-                t_end = t_grid
+        mode, t_end, m_steps = _plan_interval(t, k, dt, n_out, t_sched, mb, slot_hmax[slot])
         h = t_end - t
         if h <= 0.0:
             # A breakpoint exactly here: handled at the top of the loop.
@@ -633,7 +659,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                     apply_columns(slot_steps, slot, z, slot_cols[slot, COLS_STEPS], 0,
                                   m_out * n, flat_out, k * n)
             k = k_end
-            counts[2] = k
+            counts[N_WRITTEN] = k
 
         if fired >= 0:
             # ---- a switching event inside the interval ----
@@ -669,7 +695,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # Usually the new regime is cached and the flow clearly stays in
             # it: then its guard rows settle it; otherwise the full test.
             target = slot_of[regime_index(branch, n_branch)]
-            guards_known = target >= 0 and guard_state(
+            guards_known = target != NO_SLOT and guard_state(
                 slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slot_ng, slot_cols, target,
                 z, time_scale, g_val, g_der, zero_mark, g_side, settle_order, True)
             if not guards_known:
@@ -687,7 +713,7 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             if events_this_step > max_cluster:
                 status = st.EVENT_CLUSTER
                 break
-            slot = -2
+            slot = _LOOKUP
             continue
 
         # ---- no switch: accept the interval ----
@@ -706,8 +732,8 @@ def integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 
     if n_ev < 0:
         n_ev = 0
-    counts[0] = n_ev
-    counts[1] = n_ex
+    counts[N_EVENTS] = n_ev
+    counts[N_EXTREMA] = n_ex
     if metrics_on:
         metric_acc[mt.T_END] = t
     if status != st.OK:

@@ -2,7 +2,8 @@
 
 Each array a numba kernel takes from Python costs the call a type check and
 an unboxing (about 0.1 us; a tuple of arrays more), and :func:`integrate`
-takes some forty, with the nineteen of the regime cache. From Python they
+takes some forty, in its named tuples (:mod:`halfcar.core.tables`) with the
+twenty of the regime cache. From Python they
 travel instead in a few flat float64 and int64 buffers, and
 :func:`integrate_packed` cuts the views inside numba, where a view costs a
 reference count. Kernels called inside numba (the sweep) call
@@ -33,6 +34,7 @@ from .integrator import integrate
 from .jit import jit
 from .metrics import ACC_SIZE, N_PARAMS
 from .regime import cache_views
+from .tables import CarTables, RunTables
 
 #: Entries of the integer input header: the dimensions.
 INPUT_HEADER = 6
@@ -41,13 +43,14 @@ _NQ, _NR, _NE, _NB, _NO, _NS = range(INPUT_HEADER)
 OUT_REAL_HEAD, OUT_INT_HEAD = 1, 3
 
 
-def pack_inputs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
-                br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
-                nominal_branch, q0, qd0, road_y0, road_slope0,
-                sch_t, sch_axle, sch_height, sch_jump, sch_slope):
-    """The float64 and int64 input buffers of :func:`integrate_packed`
-    (plain numpy, called once per car and road; the order is the one
-    :func:`unpack_inputs` cuts)."""
+def pack_inputs(car, run):
+    """The float64 and int64 input buffers of :func:`integrate_packed` from a
+    :class:`~halfcar.core.tables.CarTables` and a
+    :class:`~halfcar.core.tables.RunTables` (plain numpy, called once per car
+    and road; the order is the one :func:`unpack_inputs` cuts)."""
+    (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, br_has_guard,
+     br_guard_row, obs_row, obs_value_row, offset, nominal_branch) = car
+    q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope = run
     nq, nr = offset.shape
     ne, nb = br_k.shape
     header = np.array([nq, nr, ne, nb, obs_row.shape[0], sch_t.shape[0]],
@@ -65,7 +68,7 @@ def pack_inputs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
 @jit(inline="always")
 def unpack_inputs(real, ints):
     """The arrays of :func:`pack_inputs`, as views of its buffers (the
-    guard flags as a fresh bool array)."""
+    guard flags as a fresh bool array): ``(CarTables, RunTables)``."""
     nq, nr, ne = ints[_NQ], ints[_NR], ints[_NE]
     nb, no, ns = ints[_NB], ints[_NO], ints[_NS]
     size = 2 * nq + 2 * nr + 1
@@ -95,9 +98,10 @@ def unpack_inputs(real, ints):
     sch_height, at = cut(real, at, ns, 1)
     sch_jump, at = cut(real, at, ns, 1)
     sch_slope, at = cut(real, at, ns, 1)
-    return (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, has_guard,
-            br_guard_row, obs_row, obs_value_row, offset, nominal_branch, q0, qd0,
-            road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope)
+    return (CarTables(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, has_guard,
+                      br_guard_row, obs_row, obs_value_row, offset, nominal_branch),
+            RunTables(q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump,
+                      sch_slope))
 
 
 @jit
@@ -127,12 +131,9 @@ def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
     int
         Status code.
     """
-    (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, has_guard,
-     br_guard_row, obs_row, obs_value_row, offset, nominal_branch, q0, qd0,
-     road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump,
-     sch_slope) = unpack_inputs(real_in, int_in)
+    car, run = unpack_inputs(real_in, int_in)
     cache = cache_views(cache_real, cache_int)
-    ne = elem_a.shape[0]
+    ne = car.elem_a.shape[0]
     capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
     fail_time = out_real[0:OUT_REAL_HEAD]
     events = out_real[OUT_REAL_HEAD:OUT_REAL_HEAD + 3 * capacity].reshape((3, capacity))
@@ -142,10 +143,6 @@ def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
     event_ids = out_int[at:at + 4 * capacity].reshape((4, capacity))
     params = metric[0:N_PARAMS]
     acc = metric[N_PARAMS:N_PARAMS + ACC_SIZE]
-    return integrate(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
-                     has_guard, br_guard_row, obs_row, obs_value_row, offset,
-                     nominal_branch, q0, qd0, road_y0, road_slope0,
-                     sch_t, sch_axle, sch_height, sch_jump, sch_slope,
-                     dt, n_out, bracket_fraction, max_cluster, cache,
+    return integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                      out_state, keep_trajectory, params, acc, branch_start,
                      events, event_ids, counts, fail_time)

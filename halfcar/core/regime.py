@@ -24,6 +24,7 @@ from .jit import jit
 from . import status as st
 from .series import ROW_STRIDE, row_series, series_order
 from .steps import step_powers, used_columns
+from .tables import NO_REGIME, NO_SLOT, RegimeCache
 
 #: Longest bracket in output steps: the step-power block of a regime holds
 #: this many outputs.
@@ -344,9 +345,9 @@ def new_cache_buffers(n_branch, n_coordinates, n_road, n_guards, n_observers, ma
     ints[_N_GUARDS] = n_guards
     ints[_N_OBSERVERS] = n_observers
     cache = cache_views(real, ints)
-    cache[0][:] = -1      # slot_of: no regime cached
-    cache[1][:] = -1      # slot_regime: no slot used
-    cache[19][:, :] = size  # slot_cols: every column until filled
+    cache.slot_of[:] = NO_SLOT        # no regime cached
+    cache.slot_regime[:] = NO_REGIME  # no slot used
+    cache.slot_cols[:, :] = size      # every column until filled
     return real, ints
 
 
@@ -405,10 +406,10 @@ def cache_views(real, ints):
     slot_gtarget, at = cut2(ints, at, n_slots, n_guards, _ALIGN)
     slot_cols, at = cut2(ints, at, n_slots, COLS_GUARD0 + n_guards, _ALIGN)
     assert at == ints.shape[0]
-    return (slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
-            slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
-            slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps, slot_gram,
-            slot_cols)
+    return RegimeCache(slot_of, slot_regime, next_slot, slot_z, slot_phi_dt, slot_phi_br,
+                       slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
+                       slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps,
+                       slot_gram, slot_cols)
 
 
 @jit

@@ -16,6 +16,7 @@ from .jit import jit
 from . import metrics as mt
 from .regime import new_cache
 from .schedule import road_schedule
+from .tables import CarTables, RunTables
 
 #: Columns of the sweep's metric output: those of :func:`halfcar.core.metrics.finish`.
 N_METRICS = mt.N_FINISHED
@@ -110,7 +111,9 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         finished = np.zeros(mt.N_FINISHED)
         q0 = np.zeros(nq)
         qd0 = np.zeros(nq)
-        branch0 = nominal_branch.copy()
+        car = CarTables(t_minv, t_elem_a, t_elem_b, t_n_branch, t_br_k, t_br_c, t_br_f0,
+                        t_br_imp, t_has_guard, t_guard_row, t_obs_row, t_obs_value_row,
+                        t_offset, nominal_branch.copy())
         l = wheelbase[d]
         for j in range(n_speeds):
             v = speeds[d, j]
@@ -126,12 +129,10 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                           residual_window, level, band)
             mt.reset_metric_acc(macc)
             # No output grid: two outputs, at 0 and at the end.
+            run = RunTables(q0, qd0, init_h, init_r, sch_t[:ns], sch_axle[:ns],
+                            sch_height[:ns], sch_jump[:ns], sch_rate[:ns])
             code = integrate(
-                t_minv, t_elem_a, t_elem_b, t_n_branch, t_br_k, t_br_c, t_br_f0,
-                t_br_imp, t_has_guard, t_guard_row, t_obs_row, t_obs_value_row,
-                t_offset, branch0, q0, qd0, init_h, init_r, sch_t[:ns],
-                sch_axle[:ns], sch_height[:ns], sch_jump[:ns], sch_rate[:ns],
-                duration, 2, bracket_fraction, max_cluster, cache, no_trajectory,
+                car, run, duration, 2, bracket_fraction, max_cluster, cache, no_trajectory,
                 False, params, macc, branch_start, events, event_ids, counts, fail_time)
             status[d, j] = code
             flags[d, j] = mt.finish(macc, params, height, finished)

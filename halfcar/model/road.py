@@ -251,6 +251,14 @@ class RoadSchedule:
     jump: np.ndarray
     rate: np.ndarray = field(repr=False)
 
+    def run_tables(self, q0):
+        """A run from rest at coordinates ``q0`` (m) on this schedule, as the
+        kernel takes it (:class:`halfcar.core.tables.RunTables`)."""
+        from halfcar.core.tables import RunTables
+
+        return RunTables(q0, np.zeros_like(q0), self.initial_height, self.initial_rate,
+                         self.time, self.axle, self.height, self.jump, self.rate)
+
 
 def schedule(road, speed, wheelbase, duration):
     """The breakpoints of both axles in time order (DESIGN.md §4).

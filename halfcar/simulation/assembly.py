@@ -13,6 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
+from halfcar.core.tables import CarTables
 from halfcar.simulation import elements as parts
 from halfcar.simulation.elements import BUMP_STOP, DAMPER, N_ROAD, TYRE, TYRE_AIRBORNE
 
@@ -108,6 +109,17 @@ class Assembly:
         """Static load of each tyre (N), shape (n tyres,): the airborne branch
         carries ``-P`` relative to static, so its ``f0`` is ``P``."""
         return self.br_f0[self.tyres, TYRE_AIRBORNE]
+
+    def kernel_tables(self, observers=None):
+        """The car as the kernel takes it (:class:`halfcar.core.tables.CarTables`),
+        with other observers ``(rate rows, value rows)`` if given
+        (:func:`metric_observers`)."""
+        obs_row, obs_value_row = (self.obs_row, self.obs_value_row) if observers is None \
+            else observers
+        return CarTables(self.minv, self.elem_a, self.elem_b, self.n_branch, self.br_k,
+                         self.br_c, self.br_f0, self.br_imp, self.br_has_guard,
+                         self.br_guard_row, obs_row, obs_value_row, self.offset,
+                         self.nominal_branch)
 
     def equilibrium(self, road_height):
         """Static coordinates ``q = E y`` (m) on road heights ``y`` (m), shape (nq,)."""

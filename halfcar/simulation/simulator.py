@@ -13,6 +13,7 @@ from halfcar.core import metrics as mt
 from halfcar.core.outputs import reconstruct
 from halfcar.core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
 from halfcar.core.regime import new_cache_buffers
+from halfcar.core.tables import N_EVENTS, N_EXTREMA
 from halfcar.base.errors import SimulationError
 from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
 from halfcar.model.road import Road, schedule
@@ -120,15 +121,8 @@ class Simulator:
         slot = 2 if metrics else 1
         if entry[slot] is None:
             asm, sched = self.assembly, entry[0]
-            q0 = asm.equilibrium(sched.initial_height)
-            obs_row, obs_value_row = (metric_observers(asm) if metrics
-                                      else (asm.obs_row, asm.obs_value_row))
-            packed = pack_inputs(
-                asm.minv, asm.elem_a, asm.elem_b, asm.n_branch, asm.br_k, asm.br_c,
-                asm.br_f0, asm.br_imp, asm.br_has_guard, asm.br_guard_row,
-                obs_row, obs_value_row, asm.offset, asm.nominal_branch,
-                q0, np.zeros_like(q0), sched.initial_height, sched.initial_rate,
-                sched.time, sched.axle, sched.height, sched.jump, sched.rate)
+            car = asm.kernel_tables(metric_observers(asm) if metrics else None)
+            packed = pack_inputs(car, sched.run_tables(asm.equilibrium(sched.initial_height)))
             entry[slot] = (*packed, asm.n_elements, sched.time.shape[0],
                            2 * asm.n_coordinates)
         return entry[slot]
@@ -162,7 +156,7 @@ class Simulator:
             if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
                 _raise(code, out_real)
             capacity *= 4
-        n_ev, n_ex = out_int.item(0), out_int.item(1)
+        n_ev, n_ex = out_int.item(N_EVENTS), out_int.item(N_EXTREMA)
         # Row r of an event buffer starts at head + r capacity (flat slices: a
         # reshape first would cost as much again). Rows: SWITCH_TIME,
         # EXTREMUM_TIME, EXTREMUM_VALUE; SWITCH_ELEMENT, SWITCH_BRANCH,

@@ -10,6 +10,7 @@ import numpy as np
 import halfcar as hc
 from halfcar.simulation.simulator import Simulator
 from halfcar.core.integrator import integrate
+from halfcar.core.tables import CarTables, RunTables
 from halfcar.core.metrics import ACC_SIZE, N_PARAMS
 from halfcar.core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs,
                                  unpack_inputs)
@@ -39,10 +40,16 @@ def _inputs(vehicle, road, speed=7.5, duration=2.0):
     return asm, sched, arrays
 
 
+def _named(arrays):
+    return CarTables(*arrays[:len(_NAMES)]), RunTables(*arrays[len(_NAMES):])
+
+
 def test_inputs_round_trip_exactly():
     for vehicle in (_car(), _car(wheels=True)):
         _, _, arrays = _inputs(vehicle, hc.Bump(0.05, 0.4, at=1.0))
-        views = unpack_inputs(*pack_inputs(*arrays))
+        car, run = unpack_inputs(*pack_inputs(*_named(arrays)))
+        assert car._fields == _NAMES  # the assembly's tables, named alike
+        views = tuple(car) + tuple(run)
         assert len(views) == len(arrays)
         for view, array in zip(views, arrays):
             assert view.shape == np.shape(array)
@@ -62,8 +69,9 @@ def test_cache_buffers_shapes_initial_values_and_disjoint_sections():
               (slots, size, n * MAX_BRACKET_STEPS), (slots, size, size),
               (slots, COLS_GUARD0 + n_guards)]
     assert [v.shape for v in views] == shapes
-    assert np.all(views[0] == -1) and np.all(views[1] == -1)  # nothing cached yet
-    assert np.all(views[19] == size)
+    assert views._fields[0] == "slot_of" and views._fields[-1] == "slot_cols"
+    assert np.all(views.slot_of == -1) and np.all(views.slot_regime == -1)  # nothing cached
+    assert np.all(views.slot_cols == size)
     # Every section is its own memory: writing a distinct value into each
     # leaves all the others as written.
     for i, v in enumerate(views):
@@ -87,7 +95,7 @@ def test_packed_entry_gives_the_bits_of_the_separate_arrays():
     out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
     out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
     real, ints = cache()
-    code_a = integrate_packed(*pack_inputs(*arrays), dt, n_out, 1 / 16, 64, real, ints,
+    code_a = integrate_packed(*pack_inputs(*_named(arrays)), dt, n_out, 1 / 16, 64, real, ints,
                               state_a, True, np.zeros(N_PARAMS + ACC_SIZE), out_real, out_int)
 
     state_b = np.empty_like(state_a)
@@ -95,7 +103,8 @@ def test_packed_entry_gives_the_bits_of_the_separate_arrays():
     counts, fail_time = np.zeros(3, dtype=np.int64), np.zeros(1)
     branch_start = np.empty(ne, dtype=np.int64)
     real, ints = cache()
-    code_b = integrate(*arrays, dt, n_out, 1 / 16, 64, cache_views(real, ints), state_b, True,
+    code_b = integrate(*_named(arrays), dt, n_out, 1 / 16, 64, cache_views(real, ints),
+                       state_b, True,
                        np.zeros(N_PARAMS), np.zeros(ACC_SIZE), branch_start, events,
                        event_ids, counts, fail_time)
     assert code_a == code_b == 0
