@@ -4,6 +4,7 @@ result set aside and publishes it whole (:mod:`halfcar.io.publish`), then
 prints."""
 
 import math
+import sys
 from pathlib import Path
 
 from halfcar.cli import signals
@@ -48,6 +49,16 @@ def _undefined_notes(name, metrics):
             for reason, labels in by_reason.items()]
 
 
+def _say_if_compiling(kernels):
+    """One line on stderr when numba will compile the kernels first (only the
+    first run after installing, or after a kernel changed)."""
+    from halfcar.simulation.jit_cache import is_cached
+
+    if not is_cached(kernels):
+        print("halfcar: compiling the numba kernels (once, about a minute; they are cached "
+              "for later runs) ...", file=sys.stderr, flush=True)
+
+
 def _published(out, plan):
     signals.stop_if_signalled()
     out.publish()
@@ -64,6 +75,7 @@ def cmd_run(args):
     from halfcar.simulation.simulator import simulate
 
     plan = _plan(args, "run")
+    _say_if_compiling("simulate")
     scenario = plan.scenario
     runs, cases, metrics = [], {}, {}
     for case in scenario.cases:
@@ -119,6 +131,7 @@ def cmd_sweep(args):
     from halfcar.analysis.sweep import sweep
 
     plan = _plan(args, "sweep")
+    _say_if_compiling("sweep")
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
     result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
@@ -167,6 +180,7 @@ def cmd_drive(args):
     from halfcar.io.hdf5 import write_results
 
     plan = _plan(args, "drive")
+    _say_if_compiling("simulate")
     scenario, spec = plan.scenario, plan.drive
     case = scenario.cases[0]
     result = drive(case.vehicle, spec.bumps, spec.design_speed, case.duration, case.dt,

@@ -62,12 +62,48 @@ class Extrema:
         return Extrema(self.time[keep], self.value[keep], self.kind[keep])
 
 
-@dataclass(frozen=True, eq=False)
+_MISSING = object()
+#: The outputs built in one pass from the kernel's record (None where a car
+#: has no such part), and those built from its events.
+_ARRAY_OUTPUTS = (
+    "t", "front", "rear", "front_velocity", "rear_velocity", "front_acceleration",
+    "rear_acceleration", "road_front", "road_rear", "road_front_rate", "road_rear_rate",
+    "damper_velocity", "damper_force", "damper_branch", "wheel", "wheel_velocity",
+    "tyre_force", "contact", "bump_stop_force")
+_EVENT_OUTPUTS = ("events", "extrema")
+_OPTIONAL = ("wheel", "wheel_velocity", "tyre_force", "contact", "bump_stop_force")
+_INPUTS = ("vehicle", "road", "speed", "duration", "dt", "branch_names")
+
+
+def _output(name, group):
+    def get(self):
+        values = self._values
+        value = values.get(name, _MISSING)
+        if value is _MISSING:
+            build = self._builders.get(group)
+            if build is None:
+                return None  # an optional output this car does not have
+            values.update(build())
+            del self._builders[group]
+            value = values.get(name)
+        return value
+    get.__name__ = name
+    return property(get)
+
+
 class SimulationResult:
     """Everything a run produced, as named arrays in SI units.
 
     Arrays are sampled at ``t`` (shape (T,)); at a road jump the value after
-    the jump. Pairs (shape (T, 2)) are ``[front, rear]``.
+    the jump. Pairs (shape (T, 2)) are ``[front, rear]``. Read-only.
+
+    A result of :func:`halfcar.simulate` holds the kernel's compact record
+    (the state at each output, the branches at the start and the exact
+    events) and builds the named arrays from it on first access, all of
+    them in one pass (and the events and extrema in another): a run costs
+    what its kernel costs until an output is read, and every output is the
+    same, bit for bit, whenever it is read. A result read from a file has
+    its arrays already.
 
     Attributes
     ----------
@@ -108,33 +144,42 @@ class SimulationResult:
         Bump-stop force (N, along the deflection), where fitted.
     """
 
-    t: np.ndarray
-    front: np.ndarray
-    rear: np.ndarray
-    front_velocity: np.ndarray
-    rear_velocity: np.ndarray
-    front_acceleration: np.ndarray
-    rear_acceleration: np.ndarray
-    road_front: np.ndarray
-    road_rear: np.ndarray
-    road_front_rate: np.ndarray
-    road_rear_rate: np.ndarray
-    damper_velocity: np.ndarray
-    damper_force: np.ndarray
-    damper_branch: np.ndarray
-    events: tuple
-    extrema: dict
-    vehicle: object
-    road: object
-    speed: float
-    duration: float
-    dt: float
-    branch_names: tuple
-    wheel: np.ndarray = None
-    wheel_velocity: np.ndarray = None
-    tyre_force: np.ndarray = None
-    contact: np.ndarray = None
-    bump_stop_force: np.ndarray = None
+    __slots__ = ("_values", "_builders") + _INPUTS
+
+    def __init__(self, *, vehicle, road, speed, duration, dt, branch_names, **outputs):
+        unknown = set(outputs) - set(_ARRAY_OUTPUTS) - set(_EVENT_OUTPUTS)
+        if unknown:
+            raise TypeError(f"SimulationResult: unknown outputs {sorted(unknown)}")
+        missing = [k for k in _ARRAY_OUTPUTS + _EVENT_OUTPUTS
+                   if k not in outputs and k not in _OPTIONAL]
+        if missing:
+            raise TypeError(f"SimulationResult: missing outputs {missing}")
+        self._init(vehicle, road, speed, duration, dt, branch_names, outputs, {})
+
+    def _init(self, vehicle, road, speed, duration, dt, branch_names, values, builders):
+        for key, value in zip(_INPUTS, (vehicle, road, speed, duration, dt, branch_names)):
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "_values", values)
+        object.__setattr__(self, "_builders", builders)
+
+    @classmethod
+    def from_record(cls, vehicle, road, speed, duration, dt, branch_names, arrays, events):
+        """A result whose outputs are built on first access: ``arrays()``
+        returns the dict of every name in the array outputs, ``events()``
+        that of ``events`` and ``extrema`` (each called at most once)."""
+        self = cls.__new__(cls)
+        self._init(vehicle, road, speed, duration, dt, branch_names, {},
+                   {"arrays": arrays, "events": events})
+        return self
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"SimulationResult is read-only (cannot set {name!r})")
+
+    def __repr__(self):
+        v = self.vehicle
+        return (f"<SimulationResult: {type(self.road).__name__} at {self.speed:g} m/s, "
+                f"{self.duration:g} s at dt = {self.dt:g} s; car m = {v.mass:g} kg, "
+                f"l = {v.wheelbase:g} m{', with wheels' if v.has_wheels else ''}>")
 
     # --- derived body motion ---
     def _at_cg(self, x1, x2):
@@ -224,3 +269,10 @@ class SimulationResult:
 
         return write_results(path, "", name, [(name, self, self.metrics())],
                              force=force)
+
+
+for _name in _ARRAY_OUTPUTS:
+    setattr(SimulationResult, _name, _output(_name, "arrays"))
+for _name in _EVENT_OUTPUTS:
+    setattr(SimulationResult, _name, _output(_name, "events"))
+del _name

@@ -224,20 +224,33 @@ class Simulator:
     def _result(self, road, speed, duration, dt, sched, state, branch_start,
                 ev_t, ev_elem, ev_branch, ex):
         asm = self.assembly
-        n_out = state.shape[0]
-        events = tuple(
-            SwitchEvent(float(ev_t[i]), asm.element_names[ev_elem[i]],
-                        asm.branch_names[ev_elem[i]][ev_branch[i]],
-                        asm.element_kinds[ev_elem[i]])
-            for i in range(ev_t.size))
-        ex_t, ex_obs, ex_value, ex_kind = ex
-        extrema = {}
-        for o, name in enumerate(asm.observer_names):
-            keep = np.flatnonzero(ex_obs == o)
-            order = keep[np.argsort(ex_t[keep], kind="stable")]
-            extrema[name] = Extrema(ex_t[order], ex_value[order], ex_kind[order])
+        dampers = asm.dampers
 
-        t = np.arange(n_out) * dt
+        def events():
+            names, branches, kinds = asm.element_names, asm.branch_names, asm.element_kinds
+            switches = tuple(
+                SwitchEvent(float(ev_t[i]), names[ev_elem[i]], branches[ev_elem[i]][ev_branch[i]],
+                            kinds[ev_elem[i]])
+                for i in range(ev_t.size))
+            ex_t, ex_obs, ex_value, ex_kind = ex
+            extrema = {}
+            for o, name in enumerate(asm.observer_names):
+                keep = np.flatnonzero(ex_obs == o)
+                order = keep[np.argsort(ex_t[keep], kind="stable")]
+                extrema[name] = Extrema(ex_t[order], ex_value[order], ex_kind[order])
+            return {"events": switches, "extrema": extrema}
+
+        def arrays():
+            return self._arrays(sched, state, dt, branch_start, ev_t, ev_elem, ev_branch)
+
+        return SimulationResult.from_record(
+            self.vehicle, road, speed, duration, dt,
+            tuple(asm.branch_names[e] for e in dampers), arrays, events)
+
+    def _arrays(self, sched, state, dt, branch_start, ev_t, ev_elem, ev_branch):
+        """Every array output of a run from its kernel record, in one pass."""
+        asm = self.assembly
+        n_out = state.shape[0]
         nq, nr = asm.offset.shape
         ne = asm.n_elements
         x, xd, qdd = (np.empty((n_out, nq)) for _ in range(3))
@@ -250,26 +263,25 @@ class Simulator:
                     sched.rate, branch_start, ev_t, ev_elem, ev_branch,
                     x, xd, y, yd, branch, w, damper_force, force, qdd)
         dampers = asm.dampers
-        extra = {}
-        if asm.has_wheels:
-            tyres = asm.tyres
-            extra = dict(wheel=x[:, 2:4], wheel_velocity=xd[:, 2:4],
-                         tyre_force=asm.tyre_loads - force[:, tyres],
-                         contact=branch[:, tyres] == TYRE_CONTACT)
-        stops = asm.bump_stops
-        if any(s is not None for s in stops):
-            extra["bump_stop_force"] = np.column_stack(
-                [np.zeros(n_out) if s is None else force[:, s] for s in stops])
-        return SimulationResult(
-            t=t, front=x[:, 0], rear=x[:, 1],
+        out = dict(
+            t=np.arange(n_out) * dt, front=x[:, 0], rear=x[:, 1],
             front_velocity=xd[:, 0], rear_velocity=xd[:, 1],
             front_acceleration=qdd[:, 0], rear_acceleration=qdd[:, 1],
             road_front=y[:, 0], road_rear=y[:, 1],
             road_front_rate=yd[:, 0], road_rear_rate=yd[:, 1],
             damper_velocity=w[:, dampers], damper_force=damper_force[:, dampers],
-            damper_branch=branch[:, dampers], events=events, extrema=extrema,
-            vehicle=self.vehicle, road=road, speed=speed, duration=duration, dt=dt,
-            branch_names=tuple(asm.branch_names[e] for e in dampers), **extra)
+            damper_branch=branch[:, dampers], wheel=None, wheel_velocity=None,
+            tyre_force=None, contact=None, bump_stop_force=None)
+        if asm.has_wheels:
+            tyres = asm.tyres
+            out.update(wheel=x[:, 2:4], wheel_velocity=xd[:, 2:4],
+                       tyre_force=asm.tyre_loads - force[:, tyres],
+                       contact=branch[:, tyres] == TYRE_CONTACT)
+        stops = asm.bump_stops
+        if any(s is not None for s in stops):
+            out["bump_stop_force"] = np.column_stack(
+                [np.zeros(n_out) if s is None else force[:, s] for s in stops])
+        return out
 
 
 def run_metrics(vehicle, road, speed, duration, residual_window, event_window, band):

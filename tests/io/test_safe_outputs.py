@@ -134,7 +134,8 @@ def test_a_signal_during_a_long_run_cleans_up(tmp_path, signum, code):
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err
-    assert err.count("\n") == 1 and "stopped by" in err and "Traceback" not in err
+    lines = [line for line in err.splitlines() if "compiling the numba kernels" not in line]
+    assert len(lines) == 1 and "stopped by" in lines[0] and "Traceback" not in err
     assert not (tmp_path / "long.h5").exists() and not (tmp_path / "long").exists()
     assert not temporaries(tmp_path)
 

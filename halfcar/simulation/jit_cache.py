@@ -1,0 +1,25 @@
+"""Whether numba's on-disk cache already holds the kernels a command needs.
+
+The first run after installing (or after a kernel's source changed)
+compiles the kernels, which takes a while; a command says so in one line
+before it starts (:mod:`halfcar.cli.main`). Reads numba's cache index the
+way numba itself does on load; should a future numba change that, the
+answer is "not cached" (at worst a message too many).
+"""
+
+
+def _kernels(command):
+    from halfcar.core import outputs, packed, sweep
+
+    kernels = {"simulate": (packed.integrate_packed, outputs.reconstruct),
+               "sweep": (sweep.sweep_designs, packed.integrate_packed)}
+    return kernels[command]
+
+
+def is_cached(command):
+    """True if every kernel of ``command`` (``"simulate"`` or ``"sweep"``) has
+    a compiled version in numba's cache for this source."""
+    try:
+        return all(bool(k._cache._cache_file._load_index()) for k in _kernels(command))
+    except Exception:  # numba internals moved: say "not cached"
+        return False
