@@ -1,6 +1,7 @@
 """Results files (HDF5, via h5py): documented layout, atomic writes.
 
-Layout (all SI; every dataset has a ``units`` attribute)::
+Layout (all SI; every dataset of a physical quantity has a ``units``
+attribute; codes and names say what they are in the layout below)::
 
     /                         attrs: kind ("runs" or "sweep"), scenario (TOML text), scenario_name,
                               halfcar_version, created (ISO 8601), numpy_version,
@@ -159,19 +160,40 @@ def _atomic_file(path, force, scenario_text, scenario_name, kind="runs"):
         out.publish()
 
 
-def _write_case(group, res, params, metrics):
-    for key, value in params.items():
-        group.attrs[key] = _attr(value)
-    for key, value in metrics.as_dict().items():
-        group.attrs["metric_" + key] = value
-    group.attrs["metric_reasons"] = json.dumps(metrics.reasons, sort_keys=True)
-    for key, unit in _SERIES.items():
-        ds = group.create_dataset(key, data=np.asarray(getattr(res, key)))
-        ds.attrs["units"] = unit
-    s, h = res.road.points()
+def _write_road(group, road):
+    """The road's points as ``road_profile/{distance, height}`` (m)."""
+    s, h = road.points()
     prof = group.create_group("road_profile")
     prof.create_dataset("distance", data=s).attrs["units"] = "m"
     prof.create_dataset("height", data=h).attrs["units"] = "m"
+
+
+def _read_road(road_params, group):
+    """The road rebuilt from its stored parameters (``run_parameters``) and, for
+    a profile, its points under ``group["road_profile"]``; None for a profile
+    whose points were not stored (a sweep file of an older halfcar)."""
+    from halfcar.model.road import Bump, Profile, Ramp, Step
+
+    road_p = dict(road_params)
+    kind = road_p.pop("type")
+    if kind == "profile":
+        if "road_profile" not in group:
+            return None
+        return Profile(group["road_profile/distance"][()], group["road_profile/height"][()])
+    return {"step": Step, "ramp": Ramp, "bump": Bump}[kind](**road_p)
+
+
+def _write_case(group, res, params, metrics):
+    for key, value in params.items():
+        group.attrs[key] = _attr(value)
+    if metrics is not None:
+        for key, value in metrics.as_dict().items():
+            group.attrs["metric_" + key] = value
+        group.attrs["metric_reasons"] = json.dumps(metrics.reasons, sort_keys=True)
+    for key, unit in _SERIES.items():
+        ds = group.create_dataset(key, data=np.asarray(getattr(res, key)))
+        ds.attrs["units"] = unit
+    _write_road(group, res.road)
     for key, unit in (("wheel", "m"), ("wheel_velocity", "m/s"), ("tyre_force", "N"),
                       ("contact", "bool"), ("bump_stop_force", "N")):
         value = getattr(res, key)
@@ -224,7 +246,6 @@ def read_results(path):
 
     from halfcar.analysis.flat_ride import FlatRideMetrics
     from halfcar.simulation.result import Extrema, SimulationResult, SwitchEvent
-    from halfcar.model.road import Bump, Profile, Ramp, Step
     from halfcar.model.vehicle import Vehicle
 
     path = Path(path)
@@ -245,17 +266,13 @@ def read_results(path):
                     params[key] = json.loads(params[key])
             parameters[name] = params
             values = {k[7:]: v for k, v in a.items() if k.startswith("metric_")}
-            values["reasons"] = json.loads(values.get("reasons", "{}"))
-            metrics[name] = FlatRideMetrics(**values)
+            if values:  # a run written without metrics has none
+                values["reasons"] = json.loads(values.get("reasons", "{}"))
+                metrics[name] = FlatRideMetrics(**values)
             car = Vehicle(params["mass"], params["a1"], params["a2"],
                           _suspension(params, "front"), _suspension(params, "rear"),
                           dynamic_index=params["dynamic_index"])
-            road_p = dict(params["road"])
-            kind = road_p.pop("type")
-            if kind == "profile":
-                road = Profile(g["road_profile/distance"][()], g["road_profile/height"][()])
-            else:
-                road = {"step": Step, "ramp": Ramp, "bump": Bump}[kind](**road_p)
+            road = _read_road(params["road"], g)
             data = {k: g[k][()] for k in _SERIES if k in g}
             for key in ("wheel", "wheel_velocity", "tyre_force", "contact", "bump_stop_force"):
                 if key in g:
@@ -309,7 +326,11 @@ def write_sweep(path, scenario_text, scenario_name, result, check, force=False):
 
     Layout::
 
-        /                attrs: as write_results, plus kind = "sweep", seconds
+        /                attrs: as write_results, plus kind = "sweep", seconds,
+                         base_<parameter> (the base car and road, as a case's
+                         attributes), event_window, residual_window (s),
+                         peak_band, keep_damping_ratio
+        /road_profile/distance, /road_profile/height   the road's points (m)
         /axes/speed (m/s), /axes/stiffness_ratio (-), /axes/third (attr name)
         /metrics/<name>  (N3, K, S) grids, /status (N3, K, S)
         /check/chart_ratio, best_residual_ratio, best_event_ratio   (N3, S)
@@ -323,6 +344,7 @@ def write_sweep(path, scenario_text, scenario_name, result, check, force=False):
                 f.attrs["base_" + key] = _attr(value)
         for key in ("event_window", "residual_window", "peak_band", "keep_damping_ratio"):
             f.attrs[key] = getattr(result, key)
+        _write_road(f, result.road)
         axes = f.create_group("axes")
         axes.create_dataset("speed", data=result.speeds).attrs["units"] = "m/s"
         axes.create_dataset("stiffness_ratio", data=result.stiffness_ratios).attrs["units"] = "-"
@@ -347,8 +369,10 @@ def read_sweep(path):
     """Read a sweep file written by :func:`write_sweep`.
 
     Returns ``(result, check)``: a :class:`~halfcar.sweep.SweepResult` (its
-    ``vehicle`` rebuilt from the base parameters) and a
-    :class:`~halfcar.check.ChartCheck`.
+    ``vehicle`` and ``road`` rebuilt from the base parameters and the road's
+    points, its windows, peak band and damping rule from the attributes) and
+    a :class:`~halfcar.check.ChartCheck`. A file of an older halfcar that did
+    not store a profile road's points gives a flat one-point profile there.
     """
     import h5py
 
@@ -367,12 +391,15 @@ def read_sweep(path):
                 base[key] = json.loads(base[key])
         car = Vehicle(base["mass"], base["a1"], base["a2"], _suspension(base, "front"),
                       _suspension(base, "rear"), dynamic_index=base["dynamic_index"])
+        road = _read_road(base["road"], f)
+        if road is None:
+            road = Profile([0.0], [0.0])
         third = f["axes/third"]
         name = _plain(third.attrs["name"]) or None
         metrics = {k: g[()] for k, g in f["metrics"].items()}
         result = SweepResult(
             f["axes/speed"][()], f["axes/stiffness_ratio"][()], name, third[()], metrics,
-            f["status"][()], f["flags"][()], car, Profile([0.0], [0.0]), base["duration"],
+            f["status"][()], f["flags"][()], car, road, base["duration"],
             float(f.attrs["event_window"]), float(f.attrs["residual_window"]),
             float(f.attrs["peak_band"]), bool(f.attrs["keep_damping_ratio"]),
             float(f.attrs.get("seconds", math.nan)))

@@ -65,3 +65,23 @@ def test_simulated_sync_error_at_chart_ratio_is_round_off(speed_kmh, zeta, eps):
     m = flat_ride_metrics(res)
     assert m.sync_height_error <= 1e-11
     assert abs(m.sync_time_error) <= 1e-11
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.44, 0.5, 0.62])
+def test_olley_ratio_is_the_squared_frequency_rule(eps):
+    """Olley: front frequency 0.8 of the rear's. Corner masses m (1 - eps)
+    and m eps (statics), so k2 / k1 = eps / (1 - eps) / 0.8^2, by hand; and a
+    car built with it has f1 / f2 = 0.8 (1e-14)."""
+    by_hand = eps / (1.0 - eps) / 0.8 ** 2
+    assert chart.olley_stiffness_ratio(eps) == pytest.approx(by_hand, rel=1e-15)
+    assert chart.olley_stiffness_ratio(eps, 0.9) == pytest.approx(
+        eps / (1.0 - eps) / 0.81, rel=1e-15)
+    np.testing.assert_allclose(chart.olley_stiffness_ratio(np.array([eps, 0.5])),
+                               [by_hand, 1.0 / 0.64], rtol=1e-15)
+    mass, l, k1 = 1500.0, 2.6, 30000.0
+    m_front, m_rear = mass * (1.0 - eps), mass * eps
+    k2 = chart.olley_stiffness_ratio(eps) * k1
+    assert math.sqrt(k1 / m_front) / math.sqrt(k2 / m_rear) == pytest.approx(0.8, rel=1e-14)
+    car = hc.Vehicle(mass, eps * l, (1 - eps) * l, hc.Suspension(k1, hc.Damper.ideal(1000.0)),
+                     hc.Suspension(k2, hc.Damper.ideal(1000.0)), dynamic_index=1.0)
+    assert car.front_frequency / car.rear_frequency == pytest.approx(0.8, rel=1e-14)

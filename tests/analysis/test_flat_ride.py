@@ -58,8 +58,10 @@ def test_metrics_equal_the_sweeps():
                 assert out[i, j, c] == pytest.approx(getattr(m, name), rel=1e-12, abs=1e-300), name
 
 
-def oracle_of(car, road, speed, duration):
-    """The oracle's run of a halfcar car built from the same numbers."""
+def oracle_of(car, step_at, speed, duration):
+    """The oracle's run of a halfcar car built from the same numbers, over a
+    step of height ``H`` at ``step_at`` (m) written as the oracle's own
+    profile (a repeated distance is a jump)."""
     def corner(s):
         d = s.damper
         law = DamperLaw.linear(d.extension) if d.is_linear else DamperLaw.bilinear(
@@ -67,7 +69,7 @@ def oracle_of(car, road, speed, duration):
         w = s.wheel
         return Corner(s.stiffness, law, None if w is None else
                       (w.mass, w.tyre_stiffness, w.tyre_damping))
-    s, h = road.points()
+    s, h = np.array([step_at, step_at]), np.array([0.0, H])
     t = np.linspace(0.0, duration, 11)
     return simulate_oracle(car.mass, car.a1, car.a2, car.dynamic_index * car.a1 * car.a2,
                            corner(car.front), corner(car.rear), s, h, speed, t)
@@ -103,8 +105,8 @@ def test_metrics_against_the_oracles_dense_solution(case):
                rear=dataclasses.replace(coupled_bilinear_car().rear,
                                         wheel=hc.Wheel(45.0, 2.5e5, 150.0)))}[case]
     m = hc.simulate(car, road, speed, duration, 1e-3).metrics()
-    ref = oracle_of(car, road, speed, duration)
-    l = car.wheelbase
+    ref = oracle_of(car, 0.3, speed, duration)
+    l = car.a1 + car.a2
     # Third peak: the oracle's own root of x1' at halfcar's time (bracketed).
     t3 = brentq(lambda t: heave_rate(ref, t, 0), m.third_peak_time - 1e-3,
                 m.third_peak_time + 1e-3, xtol=1e-14)

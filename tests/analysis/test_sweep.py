@@ -10,7 +10,7 @@ from halfcar.analysis.chart_check import check_chart, check_table
 from halfcar.analysis.drive import drive
 from halfcar.analysis.sweep import design, sweep
 
-from ..conftest import corner_car
+from ..conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car
 
 SPEEDS = np.array([20.0, 28.0, 60.0]) / 3.6
 RATIOS = np.array([0.9, 1.2, 1.6])
@@ -88,6 +88,35 @@ def test_chart_check_sync_error_at_round_off():
     assert np.all(dk < 0) and abs(dk[-1]) < abs(dk[0])
     text = check_table(c)
     assert "k chart" in text and len(text.splitlines()) == 4 + 3
+
+
+def test_chart_check_compares_olley_and_equal_frequency_designs():
+    """The check's 'olley' design is the car whose front ride frequency is 0.8
+    of the rear's and 'equal' the car of equal frequencies: read back from the
+    ratio k it stored, f1 / f2 = sqrt(eps / ((1 - eps) k)) by hand (corner
+    masses m (1 - eps), m eps), 1e-14; and the olley figures are those of
+    that car built by hand (rear k2 = k k1, its ideal damper at zeta 0.5) and
+    simulated (the sweep's metrics equal simulate()'s to 1e-9, as above)."""
+    car = corner_car()
+    eps = SEDAN_A1 / (SEDAN_A1 + SEDAN_A2)
+    speeds = np.array([28.0, 60.0]) / 3.6
+    r = sweep(car, hc.Step(0.05), speeds, np.linspace(0.7, 2.5, 7), duration=6.0)
+    c = check_chart(r)
+    olley = c.designs["olley"]["ratio"][0]
+    equal = c.designs["equal"]["ratio"][0]
+    np.testing.assert_allclose(np.sqrt(eps / ((1 - eps) * olley)), 0.8, rtol=1e-14)
+    np.testing.assert_allclose(np.sqrt(eps / ((1 - eps) * equal)), 1.0, rtol=1e-14)
+    m_front, m_rear = SEDAN_MASS * (1 - eps), SEDAN_MASS * eps
+    k1 = m_front * (2 * math.pi * 1.0) ** 2
+    k2 = olley[1] * k1
+    hand = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2,
+                      hc.Suspension(k1, hc.Damper.ideal(2 * 0.5 * math.sqrt(k1 * m_front))),
+                      hc.Suspension(k2, hc.Damper.ideal(2 * 0.5 * math.sqrt(k2 * m_rear))),
+                      dynamic_index=1.0)
+    m = hc.simulate(hand, hc.Step(0.05), speeds[1], 6.0, 1e-3).metrics()
+    for key in ("residual_pitch_rms", "event_pitch_rms", "event_pitch_peak", "sync_time_error"):
+        assert c.designs["olley"][key][0, 1] == pytest.approx(getattr(m, key), rel=1e-9,
+                                                              abs=1e-13), key
 
 
 def test_bad_sweep_input():

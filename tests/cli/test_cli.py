@@ -75,22 +75,84 @@ def test_failed_run_leaves_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.glob("*.tmp")) == [] and list(tmp_path.glob(".*")) == []
 
 
-def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
+@pytest.mark.parametrize("existing", [None, b"precious old results"],
+                         ids=["fresh", "force over an old file"])
+def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch, existing):
+    """The results file is written aside and published whole: while it is being
+    written the target is untouched (absent, or the old file byte for byte),
+    the file being written is another one in the same folder (so that the
+    rename is atomic), and a failure in the middle of the write (after the
+    first case) leaves no file, no temporary, and the old file intact."""
     from halfcar.io import hdf5 as results
 
     res = hc.simulate(hc.Vehicle(1500, 1.1, 1.5, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
                                  hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0),
                       hc.Step(0.05), 10.0, 1.0, 1e-3)
+    target = tmp_path / "x.h5"
+    if existing is not None:
+        target.write_bytes(existing)
 
     class Boom(Exception):
         pass
 
-    def explode(*args, **kwargs):
-        raise Boom()
+    real_write_case = results._write_case
+    written = []
 
-    monkeypatch.setattr(results, "_write_case", explode)
+    def write_then_explode(group, *args, **kwargs):
+        real_write_case(group, *args, **kwargs)
+        group.file.flush()
+        path = Path(group.file.filename)
+        written.append(path)
+        # Mid-write: the target is not the file being written, and is untouched.
+        assert path.resolve() != target.resolve()
+        assert path.parent.parent.resolve() == tmp_path.resolve()
+        assert path.stat().st_size > 0
+        if existing is None:
+            assert not target.exists()
+        else:
+            assert target.read_bytes() == existing
+        if len(written) == 2:
+            raise Boom()
+
+    monkeypatch.setattr(results, "_write_case", write_then_explode)
+    metrics = res.metrics()
     with pytest.raises(Boom):
-        results.write_results(tmp_path / "x.h5", "", "x", [("a", res, None)])
+        results.write_results(target, "", "x", [("a", res, metrics), ("b", res, metrics)],
+                              force=existing is not None)
+    assert len(written) == 2 and not written[0].exists()
+    if existing is None:
+        assert list(tmp_path.iterdir()) == []
+    else:
+        assert list(tmp_path.iterdir()) == [target] and target.read_bytes() == existing
+
+    # The same write without the failure publishes the complete file there.
+    monkeypatch.setattr(results, "_write_case", real_write_case)
+    results.write_results(target, "", "x", [("a", res, metrics), ("b", res, metrics)],
+                          force=existing is not None)
+    assert list(tmp_path.iterdir()) == [target]
+    assert set(read_results(target).cases) == {"a", "b"}
+
+
+def test_a_failure_opening_the_file_leaves_nothing(tmp_path, monkeypatch):
+    """h5py failing as the file is written (a full disk, say) leaves no file
+    and no temporary behind."""
+    from halfcar.io import hdf5 as results
+
+    res = hc.simulate(hc.Vehicle(1500, 1.1, 1.5, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
+                                 hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0),
+                      hc.Step(0.05), 10.0, 1.0, 1e-3)
+    real_file = h5py.File
+
+    def failing_file(name, mode="r", *args, **kwargs):
+        if mode != "r":
+            handle = real_file(name, mode, *args, **kwargs)
+            handle.close()
+            raise OSError(28, "No space left on device")
+        return real_file(name, mode, *args, **kwargs)
+
+    monkeypatch.setattr(h5py, "File", failing_file)
+    with pytest.raises(OSError, match="No space"):
+        results.write_results(tmp_path / "x.h5", "", "x", [("a", res, res.metrics())])
     assert list(tmp_path.iterdir()) == []
 
 
@@ -209,3 +271,69 @@ def test_chart_only_scenario_is_not_runnable(tmp_path, capsys):
                      "-o", str(tmp_path / "x.h5")]) == 2
     assert "halfcar chart" in capsys.readouterr().err
     assert not (tmp_path / "x.h5").exists()
+
+
+# ---- exit codes: 2 for what was given, 1 only for a bug ----
+
+def _bad_inputs(tmp_path):
+    """(label, argv) of bad input of every kind the command can be given."""
+    good = write(tmp_path, BASE)
+    bad_value = write(tmp_path, BASE.replace("mass = 1500.0", "mass = -1.0"), "bad.toml")
+    typo = write(tmp_path, BASE.replace("mass = 1500.0", "mas = 1500.0"), "typo.toml")
+    not_toml = tmp_path / "broken.toml"
+    not_toml.write_text("[vehicle\nmass = ")
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(BASE.replace('name = "t"', 'name = "caf\u00e9"').encode("latin-1"))
+    taken = tmp_path / "taken.h5"
+    taken.write_bytes(b"old")
+    return [
+        ("a bad value", ["run", str(bad_value), "-o", str(tmp_path / "o1.h5")]),
+        ("an unknown key", ["run", str(typo), "-o", str(tmp_path / "o2.h5")]),
+        ("not TOML", ["check", str(not_toml)]),
+        ("not UTF-8", ["check", str(latin)]),
+        ("a missing scenario", ["run", str(tmp_path / "missing.toml")]),
+        ("a missing results file", ["plot", str(tmp_path / "missing.h5")]),
+        ("a results name without .h5", ["run", str(good), "-o", str(tmp_path / "noext")]),
+        ("an existing result set", ["run", str(good), "-o", str(taken)]),
+        ("an unknown option", ["run", str(good), "--fast"]),
+        ("an unknown command", ["fly"]),
+        ("a bad option value", ["run", str(good), "--max-gb", "lots"]),
+    ]
+
+
+def test_bad_input_is_exit_2_never_1(tmp_path, capsys):
+    """Every kind of bad input exits 2 with a message and no traceback, never
+    1 (1 is for bugs in halfcar: the 'internal error ... report it' path)."""
+    for label, argv in _bad_inputs(tmp_path):
+        try:
+            code = cli.main(argv)
+        except SystemExit as done:  # argparse's own usage errors
+            code = done.code
+        err = capsys.readouterr().err
+        assert code == 2, (label, code, err)
+        assert err.strip(), label
+        assert "internal error" not in err and "report it" not in err, (label, err)
+        assert "Traceback" not in err, label
+    assert (tmp_path / "taken.h5").read_bytes() == b"old"
+    assert not any(p.suffix == ".h5" and p.name != "taken.h5" for p in tmp_path.iterdir())
+
+
+def test_a_bug_is_exit_1_never_2(tmp_path, capsys, monkeypatch):
+    """The complement: an exception halfcar did not expect, in any command,
+    exits 1 with the hint to report it (one 'internal error' line naming the
+    exception, one line with the hint), not 2."""
+    import importlib
+
+    main_module = importlib.import_module("halfcar.cli.main")  # not the function cli.main
+
+    def broken(args):
+        raise ZeroDivisionError("planted bug")
+
+    scenario = write(tmp_path, BASE)
+    for command in ("run", "check"):
+        monkeypatch.setattr(main_module, f"cmd_{command}", broken)
+        assert cli.main([command, str(scenario)]) == 1
+        err = capsys.readouterr().err
+        lines = err.strip().splitlines()
+        assert lines[0] == "halfcar: internal error: ZeroDivisionError: planted bug"
+        assert len(lines) == 2 and "bug in halfcar" in lines[1] and "report it" in lines[1]

@@ -1,4 +1,9 @@
-"""The model API: derived properties against closed forms, and bad input."""
+"""The model API: derived properties against closed forms, and bad input.
+
+Expected inertia from first principles (tests/oracles/first_principles.py):
+the mass matrix by the rigid-body transformation of ``diag(m, m DI a1 a2)``
+to the axle coordinates, never halfcar's own ``mass_matrix``.
+"""
 
 import math
 
@@ -9,6 +14,7 @@ import pytest
 import halfcar as hc
 
 from ..conftest import SEDAN_A1, SEDAN_A2, SEDAN_MASS, corner_car
+from ..oracles import first_principles as fp
 
 
 def test_geometry_and_corner_masses(sedan):
@@ -26,41 +32,52 @@ def test_unit_dynamic_index_decouples_exactly(sedan):
     m = sedan.mass_matrix
     # r^2 = a1 a2 exactly: the off-diagonal is an exact zero, not 1e-16.
     assert m[0, 1] == 0.0 and m[1, 0] == 0.0
-    assert m[0, 0] == pytest.approx(sedan.front_mass, rel=1e-15)
+    assert m[0, 0] == pytest.approx(SEDAN_MASS * SEDAN_A2 / (SEDAN_A1 + SEDAN_A2), rel=1e-15)
+    assert m[1, 1] == pytest.approx(SEDAN_MASS * SEDAN_A1 / (SEDAN_A1 + SEDAN_A2), rel=1e-15)
     # Decoupled modes: the corner frequencies, nodes at the other axle.
     freqs = sorted([sedan.front_frequency, sedan.rear_frequency])
     np.testing.assert_allclose(sedan.modal_frequencies, freqs, rtol=1e-13)
-    np.testing.assert_allclose(sorted(sedan.nodes), [0.0, sedan.wheelbase],
+    np.testing.assert_allclose(sorted(sedan.nodes), [0.0, SEDAN_A1 + SEDAN_A2],
                                atol=1e-12)
 
 
 @pytest.mark.parametrize("di", [0.8, 1.2])
 def test_coupled_modes_match_generalised_eigenproblem(di):
     car = corner_car(dynamic_index=di)
-    # Oracle: eigenvalues of M^-1 K by numpy's general solver.
-    lam = np.sort(np.linalg.eigvals(np.linalg.solve(car.mass_matrix,
-                                                    car.stiffness_matrix)).real)
+    # Oracle: eigenvalues of M^-1 K by numpy's general solver, M by the
+    # rigid-body transformation and K from the ride frequencies (1.0, 1.2 Hz).
+    mf, mr = fp.corner_masses(SEDAN_MASS, SEDAN_A1, SEDAN_A2)
+    K = np.diag([fp.corner_from_ride(1.0, 0.5, mf)[0], fp.corner_from_ride(1.2, 0.5, mr)[0]])
+    M = fp.body_mass_matrix(SEDAN_MASS, SEDAN_A1, SEDAN_A2, di * SEDAN_A1 * SEDAN_A2)
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
     np.testing.assert_allclose(car.modal_frequencies,
                                np.sqrt(lam) / (2 * math.pi), rtol=1e-12)
     for mode in car.modes:
         # The node is where the mode shape crosses zero along the wheelbase.
         x1, x2 = mode.shape
-        assert x1 + mode.node / car.wheelbase * (x2 - x1) == pytest.approx(0.0, abs=1e-12)
-        residual = (car.stiffness_matrix - (2 * math.pi * mode.frequency) ** 2
-                    * car.mass_matrix) @ mode.shape
-        assert np.max(np.abs(residual)) <= 1e-9 * car.front.stiffness
+        assert x1 + mode.node / (SEDAN_A1 + SEDAN_A2) * (x2 - x1) == pytest.approx(0.0, abs=1e-12)
+        residual = (K - (2 * math.pi * mode.frequency) ** 2 * M) @ mode.shape
+        assert np.max(np.abs(residual)) <= 1e-9 * K[0, 0]
 
 
-def test_mass_matrix_is_rigid_body_inertia():
-    car = corner_car(dynamic_index=0.7)
-    # Kinetic energy in (x, theta) must equal that in (x1, x2).
+@pytest.mark.parametrize("di", [0.7, 1.0, 1.3])
+def test_mass_matrix_is_rigid_body_inertia(di):
+    """M of the axle coordinates against the transformation of diag(m, m r^2),
+    r^2 = DI a1 a2 (1e-13 relative), and the kinetic energy of the body in
+    (z, theta) against that in (x1, x2), theta = (x2 - x1) / l nose down."""
+    car = corner_car(dynamic_index=di)
+    r2 = di * SEDAN_A1 * SEDAN_A2
+    assert car.pitch_radius_squared == pytest.approx(r2, rel=1e-15)
+    assert car.pitch_inertia == pytest.approx(SEDAN_MASS * r2, rel=1e-15)
+    M = fp.body_mass_matrix(SEDAN_MASS, SEDAN_A1, SEDAN_A2, r2)
+    np.testing.assert_allclose(car.mass_matrix, M, rtol=1e-13, atol=1e-13 * M[0, 0])
     rng = np.random.default_rng(3)
+    l = SEDAN_A1 + SEDAN_A2
     for _ in range(5):
         v1, v2 = rng.normal(size=2)
-        l = car.wheelbase
-        vx = (car.a2 * v1 + car.a1 * v2) / l
+        vx = (SEDAN_A2 * v1 + SEDAN_A1 * v2) / l
         vth = (v2 - v1) / l
-        ke_body = 0.5 * car.mass * vx ** 2 + 0.5 * car.pitch_inertia * vth ** 2
+        ke_body = 0.5 * SEDAN_MASS * vx ** 2 + 0.5 * SEDAN_MASS * r2 * vth ** 2
         qd = np.array([v1, v2])
         assert 0.5 * qd @ car.mass_matrix @ qd == pytest.approx(ke_body, rel=1e-13)
 
@@ -68,13 +85,14 @@ def test_mass_matrix_is_rigid_body_inertia():
 def test_three_pitch_parameters_agree():
     s = hc.Suspension(30000.0, hc.Damper.linear(1000.0))
     by_di = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2, s, s, dynamic_index=1.1)
-    by_r = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2, s, s,
-                      pitch_radius=by_di.pitch_radius)
+    r = math.sqrt(1.1 * SEDAN_A1 * SEDAN_A2)
+    by_r = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2, s, s, pitch_radius=r)
     by_i = hc.Vehicle(SEDAN_MASS, SEDAN_A1, SEDAN_A2, s, s,
-                      pitch_inertia=by_di.pitch_inertia)
-    for v in (by_r, by_i):
+                      pitch_inertia=SEDAN_MASS * r * r)
+    M = fp.body_mass_matrix(SEDAN_MASS, SEDAN_A1, SEDAN_A2, 1.1 * SEDAN_A1 * SEDAN_A2)
+    for v in (by_di, by_r, by_i):
         assert v.dynamic_index == pytest.approx(1.1, rel=1e-14)
-        np.testing.assert_allclose(v.mass_matrix, by_di.mass_matrix, rtol=1e-13)
+        np.testing.assert_allclose(v.mass_matrix, M, rtol=1e-13)
 
 
 def test_from_ride_round_trip():

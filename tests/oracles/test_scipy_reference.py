@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from . import first_principles as fp
+from .pitch_plane import Corner, DamperLaw, simulate_oracle
 from .scipy_reference import simulate_reference
 
 # Car geometry used throughout (m = 1500 kg, a1 = 1.144 m, a2 = 1.456 m).
@@ -40,6 +42,32 @@ def test_decoupled_mass_matrix_is_diagonal():
     assert M_DEC[0, 1] == 0.0 and M_DEC[1, 0] == 0.0
     assert np.isclose(M_DEC[0, 0], M_BODY * A2 / L)
     assert np.isclose(M_DEC[1, 1], M_BODY * A1 / L)
+
+
+@pytest.mark.parametrize("r2", [A1 * A2, 1.2, 0.7 * A1 * A2])
+def test_closed_form_mass_matrix_is_the_rigid_body_transformation(r2):
+    """The closed form used here (and by halfcar and the 4-DOF oracle) against
+    T^-T diag(m, m r^2) T^-1 with x1 = z - a1 theta, x2 = z + a2 theta: 1e-13."""
+    M = fp.body_mass_matrix(M_BODY, A1, A2, r2)
+    np.testing.assert_allclose(mass_matrix(r2), M, rtol=1e-13, atol=1e-13 * M[0, 0])
+
+
+@pytest.mark.parametrize("road", ["step", "ramp"])
+def test_agrees_with_the_independent_pitch_plane_oracle(road):
+    """Two oracles written apart (axle coordinates with M; CG heave and pitch
+    with m and I), the coupled car with bilinear dampers: 1e-9 of the height
+    on x, 1e-9 h times 2 pi 10 Hz on x'."""
+    r2, h, speed = 1.2, 0.05, 8.0
+    ce, cc = (2400.0, 2100.0), (800.0, 700.0)
+    profile = fp.step_profile(h, 0.3) if road == "step" else fp.ramp_profile(h, 0.4, 0.3)
+    t = np.linspace(0.0, 2.5, 1251)
+    times, heights = fp.road_in_time(*profile, speed, A1, A2)
+    ours = simulate_reference(fp.body_mass_matrix(M_BODY, A1, A2, r2), K, ce, cc, times,
+                              heights, t)
+    corners = [Corner(K[i], DamperLaw.bilinear(ce[i], cc[i])) for i in range(2)]
+    other = simulate_oracle(M_BODY, A1, A2, r2, *corners, *profile, speed, t)
+    assert np.max(np.abs(ours["q"] - other["x"])) <= 1e-9 * h
+    assert np.max(np.abs(ours["qdot"] - other["xdot"])) <= 1e-9 * h * 2 * np.pi * 10
 
 
 @pytest.mark.parametrize("t_jump", [0.0, 0.25])

@@ -10,6 +10,7 @@ dynamics mu u'' = fs - P in integrated form).
 import numpy as np
 import pytest
 
+from . import first_principles as fp
 from .scipy_reference_4dof import (body_mass_matrix, simulate_reference_4dof,
                                    static_tyre_loads)
 
@@ -38,6 +39,18 @@ def energy(res, mu, k, kt, Mb):
     pot = 0.5 * np.sum(k * (res["x"] - res["u"]) ** 2, axis=1) \
         + 0.5 * np.sum(kt * (res["u"] - res["y"]) ** 2, axis=1)
     return kin + pot
+
+
+@pytest.mark.parametrize("r", [R_DEC, R_COUP, 1.4])
+def test_the_oracles_mass_matrix_is_the_rigid_body_transformation(r):
+    """body_mass_matrix against T^-T diag(m, m r^2) T^-1 (x1 = z - a1 theta,
+    x2 = z + a2 theta), 1e-13; and its static tyre loads by moments: 1e-15."""
+    M = fp.body_mass_matrix(M_BODY, A1, A2, r * r)
+    np.testing.assert_allclose(body_mass_matrix(M_BODY, A1, A2, r), M, rtol=1e-13,
+                               atol=1e-13 * M[0, 0])
+    mf, mr = fp.corner_masses(M_BODY, A1, A2)
+    np.testing.assert_allclose(static_tyre_loads(M_BODY, A1, A2, MU),
+                               fp.GRAVITY * (np.array([mf, mr]) + MU), rtol=1e-15)
 
 
 def test_rest_and_jump_impulse():
@@ -117,7 +130,8 @@ def test_stiff_tyre_limit_matches_2dof_closed_form():
 
 def test_undamped_energy_conservation():
     """c = ct = 0, coupled car, front and rear steps, no lift-off: energy constant to 1e-9 rel."""
-    Mb = body_mass_matrix(M_BODY, A1, A2, R_COUP)
+    # The energy's inertia from first principles, not the oracle's own matrix.
+    Mb = fp.body_mass_matrix(M_BODY, A1, A2, R_COUP ** 2)
     assert abs(Mb[0, 1]) > 1.0
     T = 3.0
     t = np.union1d(np.linspace(0.0, T, 1201), [0.1, 0.4])

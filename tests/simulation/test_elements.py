@@ -1,4 +1,9 @@
-"""Multi-slope dampers and bump stops: exact piecewise-linear elements."""
+"""Multi-slope dampers and bump stops: exact piecewise-linear elements.
+
+Expected values from the test's own numbers: the corner mass m a2 / l by
+statics, the bump stop's law and energy, the wheelbase delay (a1 + a2) / v
+(tests/oracles/first_principles.py); never from halfcar's Vehicle.
+"""
 
 
 import numpy as np
@@ -7,9 +12,11 @@ from scipy.integrate import solve_ivp
 
 import halfcar as hc
 
+from ..oracles import first_principles as fp
 from .test_invariants import energy
 
 MASS, A1, A2 = 1500.0, 1.144, 1.456
+MF, MR = fp.corner_masses(MASS, A1, A2)
 
 
 def decoupled(front, rear):
@@ -52,19 +59,35 @@ def corner_reference(m, k, force, ramp_height, ramp_time, t_eval, knees):
     return values[first]
 
 
+def multi_slope_force(w):
+    """The test's own law of MultiSlopeDamper((4000, 1200), (0.08,), (1800, 600),
+    (0.05,)): extension 4000 N s/m up to 0.08 m/s, 1200 beyond; compression
+    1800 down to -0.05 m/s, 600 beyond; continuous, zero at rest."""
+    w = np.asarray(w, float)
+    ext = np.where(w <= 0.08, 4000.0 * w, 4000.0 * 0.08 + 1200.0 * (w - 0.08))
+    comp = np.where(w >= -0.05, 1800.0 * w, -1800.0 * 0.05 + 600.0 * (w + 0.05))
+    return np.where(w > 0.0, ext, comp)
+
+
 def test_multi_slope_damper_against_solve_ivp():
+    """The decoupled front corner against solve_ivp with the law coded here:
+    1e-8 of the ramp height; the output force follows that law (1e-12)."""
     damper = hc.MultiSlopeDamper((4000.0, 1200.0), (0.08,), (1800.0, 600.0), (0.05,))
     k = 33000.0
     car = decoupled(hc.Suspension(k, damper), hc.Suspension(k, damper))
     speed, h, length = 10.0, 0.08, 0.6        # ramp: 0.06 s, w reaches past both knees
     res = hc.simulate(car, hc.Ramp(h, length), speed, 3.0, 1e-3)
-    knees, _, _ = damper.segments()
-    ref = corner_reference(car.front_mass, k, damper.force, h, length / speed, res.t, knees)
+    ref = corner_reference(MF, k, multi_slope_force, h, length / speed, res.t,
+                           (-0.05, 0.0, 0.08))
     assert np.max(np.abs(res.front - ref)) <= 1e-8 * h
     branches = {e.branch for e in res.events if e.axle == "front"}
     assert {"compression 2", "extension 2"} <= branches   # both knees crossed
-    # Force continuity through the knees: the output force follows the law.
-    np.testing.assert_allclose(res.damper_force[:, 0], damper.force(res.damper_velocity[:, 0]),
+    # Force continuity through the knees: the output force follows the law,
+    # at the damper velocity x' - y' from the test's own road.
+    _, yd = fp.road_heights(*fp.ramp_profile(h, length), speed, A1, A2, res.t)
+    w = res.front_velocity - yd[:, 0]
+    np.testing.assert_allclose(res.damper_velocity[:, 0], w, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(res.damper_force[:, 0], multi_slope_force(w),
                                rtol=1e-12, atol=1e-9)
 
 
@@ -84,7 +107,9 @@ def test_bump_stop_conserves_energy_and_engages_past_its_travel():
     s = hc.Suspension(30000.0, hc.Damper.linear(0.0), bump_stop=stop)
     car = decoupled(s, s)
     res = hc.simulate(car, hc.Step(0.06), 10.0, 4.0, 1e-4)
-    d = res.suspension_deflection
+    y, _ = fp.road_heights(*fp.step_profile(0.06), 10.0, A1, A2, res.t)
+    d = np.column_stack([res.front, res.rear]) - y
+    np.testing.assert_allclose(res.suspension_deflection, d, rtol=0, atol=1e-17)
     engaged = res.bump_stop_force != 0.0
     # Engaged exactly outside the free travel (the branch at each output).
     assert np.all(engaged[:, 0] == ((d[:, 0] < -0.02) | (d[:, 0] > 0.03)))
@@ -94,9 +119,10 @@ def test_bump_stop_conserves_energy_and_engages_past_its_travel():
                                rtol=1e-12, atol=1e-9)
     assert any(e.element == "bump stop" for e in res.events)
     # A piecewise-linear spring is conservative: energy including the stop.
-    after = res.t >= car.wheelbase / 10.0
+    after = res.t >= (A1 + A2) / 10.0
     stop_energy = 0.5 * 2e5 * (np.minimum(d + 0.02, 0.0) ** 2 + np.maximum(d - 0.03, 0.0) ** 2)
-    e = energy(res) + stop_energy.sum(axis=1)
+    e = energy(res, MASS, A1, A2, A1 * A2, (30000.0, 30000.0), (0.06, 0.06)) \
+        + stop_energy.sum(axis=1)
     assert np.ptp(e[after]) <= 1e-10 * e[after].mean()
 
 
