@@ -8,9 +8,12 @@ against the fastest period of the regime, so ``g`` has at most one extremum
 in it: with opposite signs at the ends it crosses exactly once, and with the
 same sign a possible double crossing is caught by locating that extremum.
 
-The functions here are inlined into one another at numba level and have one
-exit each (see ``bracketed_root``): numba then keeps no reference counts on
+The polynomial evaluations are inlined at numba level and every function has
+one exit (see ``bracketed_root``): numba then keeps no reference counts on
 the coefficient arrays, whose atomic updates cost as much as a Newton step.
+``bracketed_root`` itself is an ordinary call: inlined at numba level into
+its five call sites it cost 15 s of the first compile and measured no faster
+(``benchmarks/cold_start.py``).
 """
 
 import numpy as np
@@ -94,7 +97,7 @@ def poly_value_slope(c, order, tau):
     return value, slope
 
 
-@jit(inline="always")
+@jit
 def bracketed_root(c, order, lo, hi, f_lo, f_hi):
     """Root of the polynomial in ``[lo, hi]`` where ``f_lo``, ``f_hi`` differ in sign.
 

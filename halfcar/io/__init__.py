@@ -1,3 +1,4 @@
 """In and out: scenario files (:mod:`.scenario`) read as text
-(:mod:`.textfiles`), results files (:mod:`.hdf5`), figures (:mod:`.plots`),
-and result sets published whole (:mod:`.publish`)."""
+(:mod:`.textfiles`), results files (:mod:`.hdf5`), tables for pandas, xarray
+and CSV (:mod:`.frames`), figures (:mod:`.plots`), and result sets published
+whole (:mod:`.publish`)."""

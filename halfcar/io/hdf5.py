@@ -18,6 +18,15 @@ attribute; codes and names say what they are in the layout below)::
         events/element (str: damper, tyre, bump stop)
         extrema/front/{time, value, kind}, extrema/rear/{...}  (kind +1 max, -1 min)
         road_profile/distance, road_profile/height   the road's points (m)
+        axle                                       (2,) str ["front", "rear"]
+
+Dimension scales (HDF5, as netCDF-4 uses them): in each case group ``t``
+is the scale of dim 0 of every (T,) and (T, 2) dataset and ``axle`` that
+of dim 1 of the (T, 2) ones, so that
+``xarray.open_dataset(path, group="cases/<name>", engine="h5netcdf")``
+gives the dimensions ``t`` and ``axle`` with ``t`` (s) as the time
+coordinate. The ``cases`` group tracks creation order: its cases read back
+(h5py, :func:`read_results`) in the scenario's order, not alphabetically.
 """
 
 import contextlib
@@ -131,7 +140,7 @@ def write_results(path, scenario_text, scenario_name, runs, force=False):
     for name, *_ in runs:
         validate.name("case name", name, "an HDF5 group name")
     with _atomic_file(path, force, scenario_text, scenario_name) as f:
-        cases = f.create_group("cases")
+        cases = f.create_group("cases", track_order=True)  # the scenario's order
         for name, res, metrics in runs:
             params = run_parameters(res.vehicle, res.road, res.speed, res.duration, res.dt)
             _write_case(cases.create_group(name), res, params, metrics)
@@ -202,6 +211,7 @@ def _write_case(group, res, params, metrics):
     ds = group.create_dataset("damper_branch", data=res.damper_branch)
     ds.attrs["units"] = "index into branch_names"
     group.attrs["branch_names"] = json.dumps(res.branch_names)
+    _dimension_scales(group)
     ev = group.create_group("events")
     ev.create_dataset("time", data=np.array([e.time for e in res.events])).attrs["units"] = "s"
     ev.create_dataset("axle", data=np.array([("front", "rear").index(e.axle)
@@ -214,6 +224,27 @@ def _write_case(group, res, params, metrics):
         g.create_dataset("time", data=e.time).attrs["units"] = "s"
         g.create_dataset("value", data=e.value).attrs["units"] = "m"
         g.create_dataset("kind", data=e.kind).attrs["units"] = "+1 max, -1 min"
+
+
+def _dimension_scales(group):
+    """Make ``t`` and a new ``axle`` dataset the dimension scales of the
+    case group's (T,) and (T, 2) datasets (module docstring)."""
+    import h5py
+
+    t = group["t"]
+    t.make_scale("t")
+    axle = group.create_dataset("axle", data=np.array(["front", "rear"], dtype=object),
+                                dtype=h5py.string_dtype())
+    axle.attrs["units"] = "-"
+    axle.make_scale("axle")
+    n = t.shape[0]
+    for name, ds in group.items():
+        if name in ("t", "axle") or not isinstance(ds, h5py.Dataset) or ds.ndim not in (1, 2) \
+                or ds.shape[0] != n or (ds.ndim == 2 and ds.shape[1] != 2):
+            continue
+        ds.dims[0].attach_scale(t)
+        if ds.ndim == 2:
+            ds.dims[1].attach_scale(axle)
 
 
 @dataclass(frozen=True)

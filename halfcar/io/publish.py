@@ -123,8 +123,9 @@ class ResultSet:
                 if kind == "file" and not path.is_file():
                     raise OutputError(f"{path}: exists and is not a file")
                 if kind == "folder" and not path.is_dir():
-                    raise OutputError(f"{path}: exists and is not a folder (the figures of "
-                                      f"{self.target_file} go there)")
+                    what = (f"the figures of {self.target_file} go there"
+                            if self.target_file is not None else "the output folder")
+                    raise OutputError(f"{path}: exists and is not a folder ({what})")
                 if not self.force and (kind == "file" or any(path.iterdir())):
                     raise OutputExists(f"{path}: exists (use --force to replace the set)")
         try:

@@ -32,18 +32,18 @@ class Damper:
             "Damper.compression", self.compression, "N s/m", ge=0.0))
 
     @classmethod
-    def linear(cls, c):
+    def linear(cls, c: float) -> "Damper":
         """The same coefficient ``c`` (N s/m) in both directions."""
         c = validate.real("Damper.linear(c)", c, "N s/m", ge=0.0)
         return cls(c, c)
 
     @classmethod
-    def ideal(cls, c):
+    def ideal(cls, c: float) -> "Damper":
         """The paper's ideal nonlinear damper: ``c`` (N s/m) in extension only."""
         return cls(validate.real("Damper.ideal(c)", c, "N s/m", ge=0.0), 0.0)
 
     @classmethod
-    def bilinear(cls, extension, compression):
+    def bilinear(cls, extension: float, compression: float) -> "Damper":
         """Different coefficients (N s/m) in extension and compression."""
         return cls(extension, compression)
 

@@ -261,7 +261,7 @@ class RoadSchedule:
 
 
 def schedule(road, speed, wheelbase, duration):
-    """The breakpoints of both axles in time order (DESIGN.md §4).
+    """The breakpoints of both axles in time order (docs/method.md §8).
 
     Parameters
     ----------

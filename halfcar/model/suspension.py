@@ -9,7 +9,7 @@ from halfcar.model.bump_stop import BumpStop
 from halfcar.model.wheel import Wheel
 
 
-def critical_damping(stiffness, mass):
+def critical_damping(stiffness: float, mass: float) -> float:
     """``2 sqrt(k m)`` (N s/m): the damping coefficient of ratio 1 for a
     spring ``stiffness`` (N/m) carrying ``mass`` (kg). A damping ratio
     ``zeta`` is ``c = zeta * critical_damping(k, m)``.
@@ -49,7 +49,8 @@ class Suspension:
             validate.instance("Suspension.bump_stop", self.bump_stop, BumpStop)
 
     @classmethod
-    def from_ride(cls, frequency, damping_ratio, corner_mass, compression_ratio=1.0):
+    def from_ride(cls, frequency: float, damping_ratio: float, corner_mass: float,
+                  compression_ratio: float = 1.0) -> "Suspension":
         """A suspension from its ride frequency and damping ratio on a corner mass.
 
         Parameters
@@ -74,10 +75,10 @@ class Suspension:
         c = zeta * critical_damping(k, m)
         return cls(k, Damper(c, ratio * c))
 
-    def frequency(self, corner_mass):
+    def frequency(self, corner_mass: float) -> float:
         """Undamped frequency (Hz) of this suspension carrying ``corner_mass`` (kg)."""
         return math.sqrt(self.stiffness / corner_mass) / (2.0 * math.pi)
 
-    def damping_ratio(self, corner_mass):
+    def damping_ratio(self, corner_mass: float) -> float:
         """Extension damping ratio (-) on ``corner_mass`` (kg)."""
         return self.damper.extension / critical_damping(self.stiffness, corner_mass)

@@ -14,7 +14,7 @@ from halfcar.model.suspension import Suspension
 MAX_TYRE_DEFLECTION = 1.0
 
 
-def corner_masses(mass, a1, a2):
+def corner_masses(mass: float, a1: float, a2: float) -> tuple[float, float]:
     """Front and rear corner masses ``(m a2 / l, m a1 / l)`` (kg)."""
     m = validate.real("mass", mass, "kg", gt=0.0)
     a1 = validate.real("a1", a1, "m", gt=0.0)
@@ -65,8 +65,9 @@ class Vehicle:
     # hence an exactly diagonal mass matrix (front and rear truly decoupled).
     dynamic_index: float
 
-    def __init__(self, mass, a1, a2, front, rear, pitch_radius=None,
-                 pitch_inertia=None, dynamic_index=None):
+    def __init__(self, mass: float, a1: float, a2: float, front: Suspension,
+                 rear: Suspension, pitch_radius: float | None = None,
+                 pitch_inertia: float | None = None, dynamic_index: float | None = None):
         set_ = object.__setattr__
         set_(self, "mass", validate.real("Vehicle.mass", mass, "kg", gt=0.0))
         set_(self, "a1", validate.real("Vehicle.a1", a1, "m", gt=0.0))
@@ -262,7 +263,34 @@ class Vehicle:
         """Oscillation centres of the body modes, behind the front axle (m), shape (2,)."""
         return np.array([mode.node for mode in self.body_modes])
 
-    def replace(self, **changes):
+    def _axle_summary(self, axle):
+        susp, mass = ((self.front, self.front_mass) if axle == "front"
+                      else (self.rear, self.rear_mass))
+        text = (f"{susp.stiffness / 1e3:.4g} kN/m, {susp.frequency(mass):.3g} Hz, "
+                f"{susp.damper.kind} damper")
+        if susp.damper.kind != "multi-slope":
+            text += f" (zeta {susp.damping_ratio(mass):.3g})"
+        if susp.wheel is not None:
+            text += f", wheel {susp.wheel.mass:g} kg on {susp.wheel.tyre_stiffness / 1e3:.4g} kN/m"
+        if susp.bump_stop is not None:
+            text += ", bump stop"
+        return text
+
+    def __repr__(self):
+        return (f"<Vehicle: m = {self.mass:g} kg, a1 = {self.a1:g} m, a2 = {self.a2:g} m, "
+                f"DI = {self.dynamic_index:.4g}, k2/k1 = {self.stiffness_ratio:.4g}; "
+                f"front {self._axle_summary('front')}; rear {self._axle_summary('rear')}>")
+
+    def _repr_html_(self):
+        from halfcar.base.display import html_table
+
+        return html_table("Vehicle", [
+            ("mass", f"{self.mass:g} kg"), ("a1, a2", f"{self.a1:g} m, {self.a2:g} m"),
+            ("dynamic index", f"{self.dynamic_index:.4g}"),
+            ("stiffness ratio k2/k1", f"{self.stiffness_ratio:.4g}"),
+            ("front", self._axle_summary("front")), ("rear", self._axle_summary("rear"))])
+
+    def replace(self, **changes) -> "Vehicle":
         """A copy with some parameters changed (same keywords as the constructor).
 
         A new pitch parameter replaces the old one; without one the dynamic

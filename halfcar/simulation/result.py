@@ -175,6 +175,19 @@ class SimulationResult:
     def __setattr__(self, name, value):
         raise AttributeError(f"SimulationResult is read-only (cannot set {name!r})")
 
+    def _repr_html_(self):
+        from halfcar.base.display import html_table
+
+        v = self.vehicle
+        pitch = self.pitch
+        return html_table("SimulationResult", [
+            ("road", type(self.road).__name__), ("speed", f"{self.speed:g} m/s"),
+            ("duration, dt", f"{self.duration:g} s, {self.dt:g} s ({len(self.t)} outputs)"),
+            ("car", f"m = {v.mass:g} kg, l = {v.wheelbase:g} m, DI = {v.dynamic_index:.4g}"
+                    + (", with wheels" if v.has_wheels else "")),
+            ("switches", len(self.events)),
+            ("largest |pitch|", f"{float(abs(pitch).max()):.4g} rad")])
+
     def __repr__(self):
         v = self.vehicle
         return (f"<SimulationResult: {type(self.road).__name__} at {self.speed:g} m/s, "
@@ -262,6 +275,21 @@ class SimulationResult:
         if path is not None:
             save_figure(fig, path)
         return fig
+
+    def to_pandas(self):
+        """A pandas DataFrame of every output, index ``t`` (s), SI columns, units
+        in ``attrs["units"]`` (:func:`halfcar.io.frames.result_to_pandas`; needs
+        the ``data`` extra)."""
+        from halfcar.io.frames import result_to_pandas
+
+        return result_to_pandas(self)
+
+    def to_xarray(self):
+        """An xarray Dataset with dims ``t`` and ``axle``, units as attributes
+        (:func:`halfcar.io.frames.result_to_xarray`; needs the ``data`` extra)."""
+        from halfcar.io.frames import result_to_xarray
+
+        return result_to_xarray(self)
 
     def to_hdf5(self, path, force=False, name="run"):
         """Write this run alone to an HDF5 results file (:mod:`halfcar.results`)."""

@@ -63,7 +63,7 @@ class Simulator:
     vehicle : Vehicle
     """
 
-    def __init__(self, vehicle):
+    def __init__(self, vehicle: Vehicle):
         validate.instance("vehicle", vehicle, Vehicle)
         self.vehicle = vehicle
         self.assembly = assemble(vehicle)
@@ -72,7 +72,7 @@ class Simulator:
 
     @classmethod
     @lru_cache(maxsize=64)
-    def of(cls, vehicle):
+    def of(cls, vehicle: Vehicle) -> "Simulator":
         """The shared Simulator of ``vehicle`` (the 64 most recent cars are
         kept; vehicles are frozen, so equal cars share one)."""
         return cls(vehicle)
@@ -205,7 +205,7 @@ class Simulator:
             _raise(code, out_real, "metrics")
         return params.copy(), acc.copy()
 
-    def simulate(self, road, speed, duration, dt):
+    def simulate(self, road: Road, speed: float, duration: float, dt: float) -> SimulationResult:
         """:func:`simulate` for this Simulator's vehicle (same parameters)."""
         validate.instance("road", road, Road)
         speed = validate.real("speed", speed, "m/s", gt=0.0)
@@ -290,10 +290,11 @@ def run_metrics(vehicle, road, speed, duration, residual_window, event_window, b
                                          event_window, band)
 
 
-def simulate(vehicle, road, speed, duration, dt):
+def simulate(vehicle: Vehicle, road: Road, speed: float, duration: float,
+             dt: float) -> SimulationResult:
     """Simulate ``vehicle`` driving over ``road`` at constant ``speed``.
 
-    Exact event-driven propagation (DESIGN.md §4): between events the
+    Exact event-driven propagation (docs/method.md): between events the
     motion is an exact matrix exponential; damper switches and extrema of
     the body heave are located exactly; road jumps pass damper impulses.
     The car starts at rest in static equilibrium on the road heights under

@@ -135,6 +135,7 @@ def expected_datasets(res):
     """What a case group must hold, from the in-memory result."""
     out = {key: np.asarray(getattr(res, key)) for key in SERIES_UNITS}
     out["damper_branch"] = res.damper_branch
+    out["axle"] = np.array([b"front", b"rear"], dtype=object)  # dimension scale of dim 1
     for key in WHEEL_UNITS:
         if getattr(res, key) is not None:
             out[key] = getattr(res, key)

@@ -67,3 +67,14 @@ def test_the_eager_constructor_names_what_is_missing_or_unknown():
         hc.SimulationResult(**inputs, **given)
     with pytest.raises(TypeError, match="unknown outputs"):
         hc.SimulationResult(**inputs, **given, front=res.front, fronts=res.front)
+
+
+def test_the_table_methods_hand_over_to_the_frames_module():
+    res = hc.simulate(coupled_bilinear_car(), hc.Step(0.05), 10.0, 1.0, 1e-2)
+    df = res.to_pandas()
+    np.testing.assert_array_equal(df["rear"].to_numpy(), res.rear)
+    assert df.index.name == "t" and df.attrs["units"]["front"] == "m"
+    ds = res.to_xarray()
+    assert ds["front"].dims == ("t",) and ds["damper_force"].dims == ("t", "axle")
+    np.testing.assert_array_equal(ds["damper_force"].sel(axle="rear").values,
+                                  res.damper_force[:, 1])

@@ -1,0 +1,13 @@
+"""Short text and HTML summaries of halfcar's objects (``__repr__`` and the
+``_repr_html_`` notebooks show)."""
+
+import html
+
+
+def html_table(title, rows):
+    """A small two-column HTML table: ``title`` over ``(name, value)`` rows."""
+    body = "".join(f"<tr><th style='text-align:left'>{html.escape(str(k))}</th>"
+                   f"<td style='text-align:left'>{html.escape(str(v))}</td></tr>"
+                   for k, v in rows)
+    return (f"<table><caption style='text-align:left'><b>{html.escape(title)}</b>"
+            f"</caption>{body}</table>")
