@@ -3,8 +3,9 @@
 The layer contract lives in pyproject.toml ([tool.importlinter]); here it is
 run, and the module-level import graph (what runs at import time) is
 checked for cycles from the source with ``ast`` (independent of
-import-linter). The contract's only ignored imports are the three lazy
-conveniences of :class:`halfcar.SimulationResult`.
+import-linter). The contract's only ignored imports are the lazy
+conveniences of :class:`halfcar.SimulationResult` and
+:class:`halfcar.SweepResult` (metrics, plots, files, tables).
 """
 
 import ast

@@ -1,7 +1,7 @@
 """Sweeps over speed x stiffness ratio (x one more parameter), metrics only.
 
 Every design runs in the parallel kernel :func:`halfcar.core.sweep.sweep_designs`
-with in-kernel flat-ride metrics (DESIGN.md §5) and no trajectory: memory
+with in-kernel flat-ride metrics (docs/metrics.md §3) and no trajectory: memory
 grows with the grid, not with the duration.
 """
 
@@ -222,6 +222,36 @@ class SweepResult:
     def designs(self):
         return int(self.status.size)
 
+    def _summary_rows(self):
+        v = self.speeds
+        k = self.stiffness_ratios
+        third = (f", {self.third_name} x {len(self.third_values)}" if self.third_name else "")
+        failed = int((self.status != 0).sum())
+        return [("designs", f"{self.designs} ({len(v)} speeds x {len(k)} ratios{third})"),
+                ("speeds", f"{v.min() * 3.6:.4g} .. {v.max() * 3.6:.4g} km/h"),
+                ("stiffness ratio k2/k1", f"{k.min():.4g} .. {k.max():.4g}"),
+                ("road", type(self.road).__name__), ("duration", f"{self.duration:g} s"),
+                ("stopped designs", failed),
+                ("seconds", f"{self.seconds:.3g}")]
+
+    def to_xarray(self):
+        """An xarray Dataset of the metric grids over (third axis, stiffness
+        ratio, speed) (:func:`halfcar.io.frames.sweep_to_xarray`; needs the
+        ``data`` extra)."""
+        from halfcar.io.frames import sweep_to_xarray
+
+        return sweep_to_xarray(self)
+
+    def __repr__(self):
+        rows = dict(self._summary_rows())
+        return (f"<SweepResult: {rows['designs']}, {rows['speeds']}, k2/k1 "
+                f"{rows['stiffness ratio k2/k1']}, {rows['road']} road>")
+
+    def _repr_html_(self):
+        from halfcar.base.display import html_table
+
+        return html_table("SweepResult", self._summary_rows())
+
     def reasons(self, index):
         """Why the NaN metrics of the design at ``index`` (a (third, k,
         speed) tuple) are undefined: dict of metric name to text."""
@@ -235,6 +265,41 @@ class SweepResult:
             for name in METRICS:
                 out.setdefault(name, f"the integrator stopped (status {int(self.status[index])})")
         return out
+
+    def plot(self, third_index=0, check=None, title="", ax=None, path=None):
+        """The sweep's main figure: log10 residual pitch RMS over speed x
+        stiffness ratio, with the analytic chart's curve and the simulated
+        optimum (:func:`halfcar.io.plots.heatmap_figure`).
+
+        Parameters
+        ----------
+        third_index : int
+            Which value of the third axis (0 without one).
+        check : ChartCheck, None or False
+            The chart check to draw (None: :func:`~halfcar.analysis.chart_check.check_chart`
+            of this sweep, a few more runs; False: the grid alone).
+        title : str
+        ax : matplotlib Axes, optional
+            Drawn into; default a new Figure (matplotlib's backend and
+            pyplot are left alone).
+        path : path-like, optional
+            Also write the figure there as PNG.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from halfcar.io.plots import heatmap_figure, save_figure
+
+        if check is None:
+            from halfcar.analysis.chart_check import check_chart
+
+            check = check_chart(self)
+        fig = heatmap_figure(self, check if check is not False else None, third_index, title,
+                             ax=ax)
+        if path is not None:
+            save_figure(fig, path)
+        return fig
 
 
 _FLAG_TEXT = (

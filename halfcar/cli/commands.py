@@ -176,7 +176,7 @@ def cmd_chart(args):
 
 def cmd_drive(args):
     from halfcar.analysis.drive import CARS, drive
-    from halfcar.io.plots import save_figure, drive_figure
+    from halfcar.io.plots import drive_figures
     from halfcar.io.hdf5 import write_results
 
     plan = _plan(args, "drive")
@@ -208,11 +208,7 @@ def cmd_drive(args):
     lines.append(line)
     with ResultSet(plan.results, plan.figures, args.force) as out:
         write_results(out.file, scenario.text, scenario.name, runs, force=True)
-        import matplotlib.pyplot as plt
-
-        fig = drive_figure(result, title=scenario.name)
-        save_figure(fig, out.figures / "drive.png")
-        plt.close(fig)
+        drive_figures(out.figures, result, title=scenario.name)
         written = _published(out, plan)
     for line in lines + written:
         print(line)
@@ -299,7 +295,7 @@ def _print_cases(scenario):
 def cmd_plot(args):
     import h5py
 
-    from halfcar.io.plots import scenario_figures, sweep_figures
+    from halfcar.io.plots import results_figures, sweep_figures
     from halfcar.io.hdf5 import read_results, read_sweep
 
     path = Path(args.results)
@@ -327,7 +323,7 @@ def cmd_plot(args):
         if kind == "sweep":
             sweep_figures(out.figures, result, check, title=name)
         else:
-            scenario_figures(out.figures, data.cases, data.metrics, title=name)
+            results_figures(out.figures, data, title=name)
         signals.stop_if_signalled()
         out.publish()
     for p in sorted(folder.iterdir()):
@@ -335,3 +331,65 @@ def cmd_plot(args):
     return EXIT_OK
 
 
+
+
+def _read_for_export(path):
+    """``(kind, data)`` of a results file: ``("runs", ResultsFile)`` or
+    ``("sweep", SweepResult)``; BadInput for a missing or unreadable one."""
+    import h5py
+
+    from halfcar.io.hdf5 import read_results, read_sweep
+
+    if not path.is_file():
+        raise BadInput(f"{path}: no such results file")
+    try:
+        with h5py.File(path, "r") as f:
+            kind = f.attrs.get("kind", "runs")
+        if isinstance(kind, bytes):
+            kind = kind.decode()
+        if kind == "sweep":
+            return kind, read_sweep(path)[0]
+        return "runs", read_results(path)
+    except (OSError, KeyError, ValueError, TypeError) as err:
+        raise BadInput(f"{path}: cannot read results: {err}") from None
+
+
+def cmd_export(args):
+    from halfcar.base import validate
+    from halfcar.io.frames import (case_csv_names, sweep_csv_names, write_case_csv,
+                                   write_sweep_csv)
+
+    path = Path(args.results)
+    kind, data = _read_for_export(path)
+    folder = Path(args.csv)
+    if (folder.exists() or folder.is_symlink()) and not folder.is_dir():
+        raise BadInput(f"{folder}: exists and is not a folder (the CSV files go there)")
+    if kind == "runs":
+        names = []
+        for case in data.cases:
+            try:
+                validate.name("case name", case, "a CSV file name")
+            except ValueError as err:
+                raise BadInput(f"{path}: {err}") from None
+            names += case_csv_names(case)
+        clash = sorted({n for n in names if names.count(n) > 1})
+        if clash:
+            raise BadInput(f"{path}: the cases' CSV files would clash ({', '.join(clash)}): "
+                           "rename a case ending in -events or -extrema")
+    try:
+        out_set = ResultSet(None, folder, force=args.force)
+    except OutputError as err:
+        raise BadInput(str(err)) from None
+    with out_set as out:
+        if kind == "runs":
+            for case, res in data.cases.items():
+                signals.stop_if_signalled()
+                write_case_csv(out.figures, case, res)
+        else:
+            write_sweep_csv(out.figures, data)
+        signals.stop_if_signalled()
+        out.publish()
+    files = names if kind == "runs" else sweep_csv_names(data)
+    for name in files:
+        print(f"wrote {folder / name}")
+    return EXIT_OK

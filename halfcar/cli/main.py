@@ -1,4 +1,4 @@
-"""The ``halfcar`` command: run, check, sweep, chart, drive and plot.
+"""The ``halfcar`` command: run, check, sweep, chart, drive, plot and export.
 
 Exit codes: 0 success; 2 a problem with what was given (a scenario key:
 ``FILE: key.path: what is wrong (got VALUE UNIT, allowed ...)``; an option;
@@ -17,9 +17,11 @@ import argparse
 import os
 import sys
 
+from halfcar._version import __version__
 from halfcar.base.errors import SimulationError
 from halfcar.cli.commands import (EXIT_OK, BadInput, cmd_chart, cmd_check, cmd_drive,
                                   cmd_plot, cmd_run, cmd_sweep)
+from halfcar.cli.commands import cmd_export
 from halfcar.cli import signals
 from halfcar.cli.preflight import DEFAULT_MAX_GB
 from halfcar.io.publish import OutputError
@@ -38,6 +40,7 @@ def build_parser():
     parser = _Parser(prog="halfcar", description=(
         "Exact time-domain half-car ride simulator: Olley's flat ride, ideal "
         "nonlinear dampers, the flat-ride design chart."))
+    parser.add_argument("--version", action="version", version=f"halfcar {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
@@ -94,6 +97,30 @@ def build_parser():
     plot.add_argument("-o", "--output", help="folder for the figures (default: the set's own)")
     plot.add_argument("--force", action="store_true", help="replace an existing -o folder")
     plot.set_defaults(func=cmd_plot)
+    export = sub.add_parser(
+        "export", help="write a results file's data as CSV files",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Write the data of a results file as CSV files into DIR (written aside\n"
+        "and published whole; an existing non-empty DIR is replaced only with --force).\n"
+        "Headers give the units, e.g. 'front (m)'; floats are written exactly (shortest\n"
+        "round-trip text). Needs no pandas.",
+        epilog="runs file (halfcar run, drive), per case:\n"
+        "  DIR/<case>.csv          one row per output time: t (s), front (m), rear (m), ...,\n"
+        "                          per-axle outputs as <name>_front and <name>_rear\n"
+        "                          (damper_branch_* as branch indices, named in the header;\n"
+        "                          contact_* as 1/0)\n"
+        "  DIR/<case>-events.csv   time (s), axle, branch, element: every switch, in time order\n"
+        "  DIR/<case>-extrema.csv  axle, time (s), value (m), kind (+1 max; -1 min)\n"
+        "sweep file (halfcar sweep), long form, one row per design:\n"
+        "  DIR/<metric>.csv, DIR/status.csv, DIR/flags.csv\n"
+        "                          speed (m/s), stiffness_ratio (-), the third axis if any\n"
+        "                          (e.g. dynamic_index (-)), then the value; the third axis\n"
+        "                          varies slowest, speed fastest")
+    export.add_argument("results", help="results file (.h5)")
+    export.add_argument("--csv", required=True, metavar="DIR", help="folder for the CSV files")
+    export.add_argument("--force", action="store_true", help="replace an existing DIR (once "
+                        "the new one is complete)")
+    export.set_defaults(func=cmd_export)
     return parser
 
 

@@ -264,14 +264,16 @@ class SimulationResult:
 
         return flat_ride_metrics(self, residual_window, event_window, peak_band)
 
-    def plot(self, path=None, title=""):
-        """Heave, road and pitch (:func:`halfcar.plots.response_figure`).
+    def plot(self, path=None, title="", fig=None):
+        """Heave, road and pitch (:func:`halfcar.io.plots.response_figure`).
 
-        Returns the matplotlib figure; with ``path``, also writes it as PNG.
+        Returns the matplotlib Figure (drawn into ``fig``, an empty Figure or
+        SubFigure, if given; the backend is never touched); with ``path``,
+        also writes it as PNG.
         """
         from halfcar.io.plots import save_figure, response_figure
 
-        fig = response_figure({"run": self}, {"run": self.metrics()}, title)
+        fig = response_figure({"run": self}, {"run": self.metrics()}, title, fig=fig)
         if path is not None:
             save_figure(fig, path)
         return fig
