@@ -16,7 +16,7 @@ zeta, f1 = 0.5, 1.0
 tau = (a1 + a2) / speed
 c_zeta = math.pi * (1 + 2 / math.sqrt(1 - zeta ** 2))
 w1 = 2 * math.pi * f1
-w2 = 1 / (1 / w1 - tau / c_zeta)          # DESIGN.md §3: equal third-peak times
+w2 = 1 / (1 / w1 - tau / c_zeta)          # docs/metrics.md §5: equal third-peak times
 front = hc.Suspension.from_ride(f1, zeta, front_mass, compression_ratio=0.0)
 rear = hc.Suspension.from_ride(w2 / (2 * math.pi), zeta, rear_mass, compression_ratio=0.0)
 car = hc.Vehicle(mass, a1, a2, front, rear, dynamic_index=1.0)

@@ -1,6 +1,6 @@
 """Shared reference cases.
 
-The reference sedan is an ASSUMPTION (DESIGN.md §3): the paper's Table 1 did
+The reference sedan is an ASSUMPTION (docs/model.md §8): the paper's Table 1 did
 not survive, so m = 1500 kg, a1 = 1.144 m, a2 = 1.456 m (eps = 0.44),
 front corner 1.0 Hz, damping ratio 0.5.
 """
@@ -38,7 +38,7 @@ def coupled_bilinear_car(dynamic_index=1.2):
 
 
 def ideal_peaks(zeta, omega):
-    """DESIGN.md §3: first three peak times (s) and heights (per unit step)."""
+    """docs/metrics.md §5: first three peak times (s) and heights (per unit step)."""
     s = math.sqrt(1.0 - zeta * zeta)
     wd = omega * s
     v = math.exp(-math.pi * zeta / s)

@@ -1,4 +1,4 @@
-"""The paper's analytic flat-ride design chart (DESIGN.md §3, paper §6).
+"""The paper's analytic flat-ride design chart (docs/metrics.md §5, paper §6).
 
 Decoupled corner (``r^2 = a1 a2``), ideal nonlinear damper (no damping in
 compression), unit step from rest. Each half-cycle is linear: extension
@@ -10,7 +10,10 @@ heights: ``zeta2 = zeta1`` and ``C(zeta)/w1 = tau + C(zeta)/w2``, with
 All functions broadcast over numpy arrays.
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 #: Olley's rule: the front ride frequency about 0.8 of the rear's.
@@ -34,13 +37,13 @@ def _positive(name, value, unit):
     return x
 
 
-def third_peak_constant(zeta):
+def third_peak_constant(zeta: ArrayLike) -> np.ndarray | float:
     """``C(zeta) = pi (1 + 2 / sqrt(1 - zeta^2))``: third peak at ``C / w`` (-)."""
     z = _zeta(zeta)
     return np.pi * (1.0 + 2.0 / np.sqrt(1.0 - z * z))
 
 
-def peak_times(zeta, frequency):
+def peak_times(zeta: ArrayLike, frequency: ArrayLike) -> np.ndarray | float:
     """First three peak times (s) of the ideal-damper corner after a step.
 
     Parameters
@@ -62,7 +65,7 @@ def peak_times(zeta, frequency):
                      2.0 * np.pi / wd + np.pi / w], axis=-1)
 
 
-def peak_heights(zeta):
+def peak_heights(zeta: ArrayLike) -> np.ndarray | float:
     """First three peak heights per unit step: ``1 + V, 1 - V, 1 + V^2`` (-).
 
     ``V = exp(-pi zeta / sqrt(1 - zeta^2))``; shape (..., 3).
@@ -72,7 +75,8 @@ def peak_heights(zeta):
     return np.stack([1.0 + v, 1.0 - v, 1.0 + v * v], axis=-1)
 
 
-def stiffness_ratio(tau, epsilon, zeta, f1):
+def stiffness_ratio(tau: ArrayLike, epsilon: ArrayLike, zeta: ArrayLike,
+                    f1: ArrayLike) -> np.ndarray | float:
     """Rear/front stiffness ratio ``k = k2/k1`` for a flat ride (-).
 
     ``k = eps/(1 - eps) / (1 - tau w1 / C(zeta))^2``; NaN where no flat ride
@@ -102,7 +106,8 @@ def stiffness_ratio(tau, epsilon, zeta, f1):
     return np.where(lag > 0.0, k, np.nan)[()]
 
 
-def olley_stiffness_ratio(epsilon, frequency_ratio=OLLEY_FREQUENCY_RATIO):
+def olley_stiffness_ratio(epsilon: ArrayLike, frequency_ratio: float = OLLEY_FREQUENCY_RATIO
+                          ) -> np.ndarray | float:
     """Rear/front stiffness ratio of Olley's rule (-).
 
     With corner masses in the ratio ``m2/m1 = eps/(1 - eps)`` and the front
@@ -123,7 +128,7 @@ def olley_stiffness_ratio(epsilon, frequency_ratio=OLLEY_FREQUENCY_RATIO):
     return (eps / (1.0 - eps) / ratio ** 2)[()]
 
 
-def rear_frequency(tau, zeta, f1):
+def rear_frequency(tau: ArrayLike, zeta: ArrayLike, f1: ArrayLike) -> np.ndarray | float:
     """Rear corner frequency (Hz) for a flat ride: ``1 / (1/f1 - 2 pi tau / C)``.
 
     NaN where none exists.
@@ -134,14 +139,15 @@ def rear_frequency(tau, zeta, f1):
         return np.where(inv > 0.0, 1.0 / inv / (2.0 * np.pi), np.nan)[()]
 
 
-def min_speed(wheelbase, zeta, f1):
+def min_speed(wheelbase: ArrayLike, zeta: ArrayLike, f1: ArrayLike) -> np.ndarray | float:
     """Speed (m/s) below which no flat ride exists: ``l w1 / C(zeta)``."""
     l = _positive("wheelbase", wheelbase, "m")
     w1 = 2.0 * np.pi * _positive("f1", f1, "Hz")
     return (l * w1 / third_peak_constant(zeta))[()]
 
 
-def flat_speed(k, wheelbase, epsilon, zeta, f1):
+def flat_speed(k: ArrayLike, wheelbase: ArrayLike, epsilon: ArrayLike, zeta: ArrayLike,
+               f1: ArrayLike) -> np.ndarray | float:
     """The speed (m/s) at which a passive ratio ``k = k2/k1`` is flat.
 
     Inverse of :func:`stiffness_ratio`: ``tau = C (1 - sqrt(eps/((1-eps) k))) / w1``;

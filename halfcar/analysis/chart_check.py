@@ -1,4 +1,4 @@
-"""The check of the analytic chart by simulation (DESIGN.md §5, issue: the
+"""The check of the analytic chart by simulation (docs/metrics.md §7, issue: the
 tool's reason to exist).
 
 For each speed (and each value of a sweep's third axis): the chart's ``k``;

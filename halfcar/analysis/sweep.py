@@ -126,7 +126,9 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
                                  residual_window, peak_band * h, sub_out, sub_flags,
                                  sub_status):
             done += hi - lo
-            if progress:
+            if callable(progress):
+                progress(done * speeds.shape[1], len(asms) * speeds.shape[1], "sweep")
+            elif progress:
                 frac = done / len(asms)
                 eta = (time.perf_counter() - start) * (1 / frac - 1)
                 print(f"\rsweep [{'#' * int(30 * frac):<30}] {100 * frac:5.1f} %  "
@@ -135,7 +137,7 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
         out[idx] = sub_out
         status[idx] = sub_status
         flags[idx] = sub_flags
-    if progress:
+    if progress is True:
         print(file=sys.stderr)
     return out, status, flags
 
@@ -342,8 +344,11 @@ def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0,
         Hysteresis of the peak count as a fraction of ``h`` (:mod:`halfcar.metrics`).
     keep_damping_ratio : bool
         Rescale the rear damper with the stiffness to keep its damping ratio.
-    progress : bool or None
-        Show a progress bar on stderr (default: for more than 20 000 designs).
+    progress : bool, callable or None
+        True: a progress bar on stderr; a callable: called as
+        ``progress(designs done, designs in all, "sweep")`` as chunks finish
+        (the command line's :class:`halfcar.cli.progress.Progress`); None
+        (default): the bar for more than 20 000 designs; False: nothing.
 
     Returns
     -------

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from halfcar.cli import signals
+from halfcar.cli.progress import Progress
 from halfcar.cli.preflight import DEFAULT_MAX_GB, prepare
 from halfcar.io.publish import OutputError, ResultSet
 from halfcar.io.scenario import ScenarioError
@@ -78,13 +79,16 @@ def cmd_run(args):
     _say_if_compiling("simulate")
     scenario = plan.scenario
     runs, cases, metrics = [], {}, {}
-    for case in scenario.cases:
+    progress = Progress(getattr(args, "quiet", False))
+    for i, case in enumerate(scenario.cases):
         signals.stop_if_signalled()
+        progress(i, len(scenario.cases), f"case {case.name}")
         res = simulate(case.vehicle, case.road, case.speed, case.duration, case.dt)
         m = flat_ride_metrics(res, case.residual_window, case.event_window, case.peak_band)
         runs.append((case.name, res, m))
         cases[case.name] = res
         metrics[case.name] = m
+    progress(len(scenario.cases), len(scenario.cases), "writing results")
     comforts = []
     if any(case.seat_position is not None for case in scenario.cases):
         from halfcar.analysis.comfort import comfort
@@ -95,6 +99,7 @@ def cmd_run(args):
         write_results(out.file, scenario.text, scenario.name, runs, force=True)
         scenario_figures(out.figures, cases, metrics, title=scenario.name)
         written = _published(out, plan)
+    progress.close()
     print(f"{scenario.name}: {scenario.description}".rstrip(": "))
     header = (f"{'case':<18} {'k2/k1':>7} {'pitch peak':>10} {'pitch RMS':>10} "
               f"{'residual':>10} {'sync |dx|/h':>11} {'sync dt (s)':>11} {'switches':>8}")
@@ -132,17 +137,21 @@ def cmd_sweep(args):
 
     plan = _plan(args, "sweep")
     _say_if_compiling("sweep")
+    progress = Progress(getattr(args, "quiet", False))
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
     result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
                    third=spec.third, duration=case.duration,
                    event_window=case.event_window, residual_window=case.residual_window,
-                   peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio)
+                   peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio,
+                   progress=progress)
+    progress(1, 1, "chart check")
     check = check_chart(result)
     with ResultSet(plan.results, plan.figures, args.force) as out:
         write_sweep(out.file, scenario.text, scenario.name, result, check, force=True)
         sweep_figures(out.figures, result, check, title=scenario.name)
         written = _published(out, plan)
+    progress.close()
     print(f"{scenario.name}: {result.designs} designs in {result.seconds:.2f} s "
           f"({result.designs / result.seconds:.0f} designs/s), case {case.name}")
     for a in range(result.third_values.size):

@@ -58,6 +58,8 @@ def build_parser():
                          "name without .h5")
         cmd.add_argument("--force", action="store_true",
                          help="replace an existing result set (once the new one is complete)")
+        cmd.add_argument("-q", "--quiet", action="store_true",
+                         help="no progress line (there is none when stderr is not a terminal)")
         size_option(cmd)
         cmd.set_defaults(func=func)
 

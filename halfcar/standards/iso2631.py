@@ -11,8 +11,7 @@ Sources of the numbers
   A.2; the same as ISO 8041 Table 3), as reproduced in the Larson Davis HVM200
   Reference Manual, Table 3.1 "Parameters and transfer functions of the
   frequency weightings (source: ISO 8041)", together with its reference code
-  for the four filter stages
-  (https://www.easymanua.ls/larson-davis/hvm200/manual/686640?p=30):
+  for the four filter stages (manual page 30):
 
   ====  ===  ===  ====  ====  ====  ====  ====  ====  ====
         f1   f2   f3    f4    Q4    f5    Q5    f6    Q6

@@ -14,7 +14,7 @@ from ..conftest import ideal_peaks
 
 
 def test_design_example():
-    # DESIGN.md §3: eps 0.44, f1 1 Hz, zeta 0.5, l 2.6 m, 28 km/h -> k = 1.234.
+    # docs/metrics.md §5: eps 0.44, f1 1 Hz, zeta 0.5, l 2.6 m, 28 km/h -> k = 1.234.
     tau = 2.6 / (28 / 3.6)
     assert tau == pytest.approx(0.334, abs=5e-4)
     assert chart.stiffness_ratio(tau, 0.44, 0.5, 1.0) == pytest.approx(1.234, abs=5e-4)

@@ -1,6 +1,6 @@
 """Ideal nonlinear damper on the decoupled car: the paper's three peaks.
 
-Oracle: DESIGN.md §3 closed form (each half-cycle is linear: damped in
+Oracle: docs/metrics.md §5 closed form (each half-cycle is linear: damped in
 extension, undamped in compression). Tolerance 1e-10 relative. The car's
 numbers (corner masses, stiffnesses, the wheelbase delay (a1 + a2) / v, the
 pitch inertia m DI a1 a2) come from tests/oracles/first_principles.py, never

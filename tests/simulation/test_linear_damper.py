@@ -41,7 +41,7 @@ def test_step_with_damper_impulse(zeta):
     speed = 12.0
     tau = (A1 + A2) / speed
     res = hc.simulate(car, hc.Step(h), speed, 4.0, 1e-3)
-    # The impulse c h / m_f at t = 0 (DESIGN.md §2).
+    # The impulse c h / m_f at t = 0 (docs/model.md §5).
     assert res.front_velocity[0] == pytest.approx(c_front * h / MF, rel=1e-14)
     front = linear_step_response(res.t, h, 2 * math.pi, zeta)
     assert np.max(np.abs(res.front - front)) <= 1e-10 * h
