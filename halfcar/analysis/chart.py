@@ -37,6 +37,22 @@ def _positive(name, value, unit):
     return x
 
 
+def _tau(tau):
+    tau = np.asarray(tau, dtype=float)
+    if np.any(~np.isfinite(tau)) or np.any(tau < 0.0):
+        bad = tau[~(np.isfinite(tau) & (tau >= 0.0))].flat[0]
+        raise ValueError(f"tau = {float(bad)!r} s: must be a finite number >= 0 (s)")
+    return tau
+
+
+def _epsilon(epsilon):
+    eps = np.asarray(epsilon, dtype=float)
+    if np.any(~((eps > 0.0) & (eps < 1.0))):
+        bad = eps[~((eps > 0.0) & (eps < 1.0))].flat[0]
+        raise ValueError(f"epsilon = {float(bad)!r}: must be in (0, 1) (a1 / l, -)")
+    return eps
+
+
 def third_peak_constant(zeta: ArrayLike) -> np.ndarray | float:
     """``C(zeta) = pi (1 + 2 / sqrt(1 - zeta^2))``: third peak at ``C / w`` (-)."""
     z = _zeta(zeta)
@@ -93,12 +109,8 @@ def stiffness_ratio(tau: ArrayLike, epsilon: ArrayLike, zeta: ArrayLike,
     f1 : float or ndarray
         Uncoupled front corner frequency (Hz), > 0.
     """
-    tau = np.asarray(tau, dtype=float)
-    if np.any(~np.isfinite(tau)) or np.any(tau < 0.0):
-        raise ValueError("tau: must be finite and >= 0 (s)")
-    eps = np.asarray(epsilon, dtype=float)
-    if np.any(~((eps > 0.0) & (eps < 1.0))):
-        raise ValueError("epsilon: must be in (0, 1) (a1 / l)")
+    tau = _tau(tau)
+    eps = _epsilon(epsilon)
     w1 = 2.0 * np.pi * _positive("f1", f1, "Hz")
     lag = 1.0 - tau * w1 / third_peak_constant(zeta)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -121,9 +133,7 @@ def olley_stiffness_ratio(epsilon: ArrayLike, frequency_ratio: float = OLLEY_FRE
     frequency_ratio : float
         Front over rear ride frequency (-), > 0 (Olley: 0.8).
     """
-    eps = np.asarray(epsilon, dtype=float)
-    if np.any(~((eps > 0.0) & (eps < 1.0))):
-        raise ValueError("epsilon: must be in (0, 1) (a1 / l)")
+    eps = _epsilon(epsilon)
     ratio = _positive("frequency_ratio", frequency_ratio, "-")
     return (eps / (1.0 - eps) / ratio ** 2)[()]
 
@@ -134,7 +144,7 @@ def rear_frequency(tau: ArrayLike, zeta: ArrayLike, f1: ArrayLike) -> np.ndarray
     NaN where none exists.
     """
     w1 = 2.0 * np.pi * _positive("f1", f1, "Hz")
-    inv = 1.0 / w1 - np.asarray(tau, dtype=float) / third_peak_constant(zeta)
+    inv = 1.0 / w1 - _tau(tau) / third_peak_constant(zeta)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(inv > 0.0, 1.0 / inv / (2.0 * np.pi), np.nan)[()]
 
@@ -156,7 +166,7 @@ def flat_speed(k: ArrayLike, wheelbase: ArrayLike, epsilon: ArrayLike, zeta: Arr
     """
     k = _positive("k", k, "")
     l = _positive("wheelbase", wheelbase, "m")
-    eps = np.asarray(epsilon, dtype=float)
+    eps = _epsilon(epsilon)
     w1 = 2.0 * np.pi * _positive("f1", f1, "Hz")
     tau = third_peak_constant(zeta) * (1.0 - np.sqrt(eps / ((1.0 - eps) * k))) / w1
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -113,6 +113,9 @@ def grid_steps(duration, dt, where=""):
     ValueError
         Naming both, with the nearest steps that do divide the duration.
     """
+    if not (dt > 0.0 and duration > 0.0):
+        raise ValueError(f"{where}duration = {plain(duration)} s, {where}dt = {plain(dt)} s: "
+                         "both must be numbers > 0 (s)")
     ratio = duration / dt
     if not ratio <= MAX_STEPS:
         raise ValueError(

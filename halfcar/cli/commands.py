@@ -110,8 +110,13 @@ def cmd_run(args):
               f"{_fmt(m.event_pitch_rms):>10} {_fmt(m.residual_pitch_rms):>10} "
               f"{_fmt(m.sync_height_error, '.2e'):>11} {_fmt(m.sync_time_error, '.2e'):>11} "
               f"{m.switches:>8d}")
-    print("pitch normalised by h/l; event window after the rear input, residual after "
-          "the front's third peak")
+    heights = {name: res.road.reference_height for name, res, _ in runs}
+    if len(set(heights.values())) == 1:
+        h_text = f"h = {_fmt(next(iter(heights.values())))} m"
+    else:
+        h_text = ", ".join(f"{name} {_fmt(h)} m" for name, h in heights.items())
+    print(f"pitch normalised by h/l (h the road's reference height: {h_text}); event window "
+          "after the rear input, residual after the front's third peak")
     notes = [line for name, _, m in runs for line in _undefined_notes(name, m)]
     if notes:
         print("undefined (—):")
