@@ -75,7 +75,7 @@ def _linear(vehicle):
                            rear=dataclasses.replace(r, damper=Damper.linear(r.damper.extension)))
 
 
-def check_chart(result):
+def check_chart(result: "SweepResult") -> "ChartCheck":
     """Check the chart against a :class:`~halfcar.sweep.SweepResult`."""
     base = result.vehicle
     speeds = result.speeds

@@ -39,7 +39,8 @@ class Comfort:
         return asdict(self)
 
 
-def comfort(result, seat_position=None, skip=0.0):
+def comfort(result: "SimulationResult", seat_position: float | None = None,
+            skip: float = 0.0) -> "Comfort":
     """ISO 2631-1 comfort of a :class:`~halfcar.SimulationResult`.
 
     Parameters

@@ -46,8 +46,9 @@ class DriveResult:
         return float(np.mean([getattr(m, key) for m in self.metrics[car]]))
 
 
-def drive(vehicle, bumps, design_speed, duration=6.0, dt=1e-3, at=BUMP_AT,
-          residual_window=2.0, event_window=2.0):
+def drive(vehicle: "Vehicle", bumps, design_speed: float, duration: float = 6.0,
+          dt: float = 1e-3, at: float = BUMP_AT, residual_window: float = 2.0,
+          event_window: float = 2.0) -> "DriveResult":
     """Drive ``vehicle`` (its front and damping ratios) over ``bumps``.
 
     Parameters

@@ -138,8 +138,9 @@ def _reasons(flags, acc, params, band_fraction, height):
     return out
 
 
-def flat_ride_metrics(result, residual_window=RESIDUAL_WINDOW, event_window=EVENT_WINDOW,
-                      peak_band=PEAK_BAND):
+def flat_ride_metrics(result: "SimulationResult", residual_window: float = RESIDUAL_WINDOW,
+                      event_window: float = EVENT_WINDOW,
+                      peak_band: float = PEAK_BAND) -> "FlatRideMetrics":
     """The flat-ride metrics of a :class:`~halfcar.SimulationResult`.
 
     Computed by the kernel on the exact motion of the result's car, road and

@@ -23,7 +23,9 @@ def _linear_tables(asm, damping):
     return k, c
 
 
-def frequency_response(vehicle, frequency, speed, seat_position=None, damping="extension"):
+def frequency_response(vehicle: "Vehicle", frequency, speed: float,
+                       seat_position: float | None = None,
+                       damping: str = "extension") -> dict:
     """Transmissibility of road height to body motion.
 
     Parameters

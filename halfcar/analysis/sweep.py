@@ -319,9 +319,10 @@ _FLAG_TEXT = (
 )
 
 
-def sweep(vehicle, road, speeds, stiffness_ratios, third=None, duration=5.0,
-          event_window=EVENT_WINDOW, residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND,
-          keep_damping_ratio=True, progress=None):
+def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
+          duration: float = 5.0, event_window: float = EVENT_WINDOW,
+          residual_window: float = RESIDUAL_WINDOW, peak_band: float = PEAK_BAND,
+          keep_damping_ratio: bool = True, progress=None) -> "SweepResult":
     """Run every design of speed x stiffness ratio (x a third parameter).
 
     Parameters

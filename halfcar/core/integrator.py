@@ -28,7 +28,7 @@ from .locator import first_crossing, poly_value, poly_value_slope, second_crossi
 from . import metrics as mt
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
                      ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
-from .rows import row_dot
+from .rows import TIME_TOL, row_dot
 from .series import ROW_STRIDE, propagate_series, series_coefficients, series_order
 from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
 from .steps import apply_columns, apply_four_columns
@@ -299,6 +299,11 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     obs_tau = np.zeros(n_guard_max)
     obs_tau2 = np.zeros(n_guard_max)
     old_branch = np.zeros(ne, dtype=np.int64)
+    # Each observer's side just before a switch (+1 / -1; 0 unknown): an
+    # extremum that falls on the switch to round-off is found after it, from
+    # the side it then moves to (see "extremum at the switch" below).
+    obs_side = np.zeros(n_obs)
+    after_switch = False
     dy = np.zeros(nr)
     impulse = np.zeros(nq)
     seg_t = np.zeros(nr)
@@ -443,6 +448,37 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                             slot_cols, slot, z, time_scale, g_val, g_der, zero_mark, g_side,
                             settle_order, False)
             guards_known = False
+            if after_switch:
+                # ---- extremum at the switch ----
+                # An observer now at zero that moves to the other side than
+                # before the switch had its extremum at the switch itself (its
+                # root fell on the switch to round-off, on either side of it).
+                for gi in range(slot_ng[slot]):
+                    if slot_gtarget[slot, gi] >= 0 or not zero_mark[gi]:
+                        continue
+                    o = -1 - slot_gelem[slot, gi]
+                    before = obs_side[o]
+                    if before == 0.0 or g_side[gi] == 0.0 or g_side[gi] == before:
+                        continue
+                    if n_ex >= events.shape[1] and not ring:
+                        status = st.EXTREMA_BUFFER_FULL
+                        break
+                    slot_ex = n_ex % events.shape[1]
+                    value = row_dot(value_rows, o, z)
+                    kind = 1 if before > 0.0 else -1
+                    events[EXTREMUM_TIME, slot_ex] = t
+                    events[EXTREMUM_VALUE, slot_ex] = value
+                    event_ids[EXTREMUM_OBSERVER, slot_ex] = o
+                    event_ids[EXTREMUM_KIND, slot_ex] = kind
+                    n_ex += 1
+                    if metrics_on:
+                        if o == mt.OBS_DIFFERENCE:
+                            mt.event_extremum(metric_acc, metric_params, t, value)
+                        elif mt.count_peak(metric_acc, metric_params, o, t, value, kind):
+                            metric_acc[mt.X2] = row_dot(value_rows, mt.OBS_REAR, z)
+                if status != st.OK:
+                    break
+                after_switch = False
         first = False
 
         # ---- output at t when t is on the grid (after events at t) ----
@@ -569,8 +605,10 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                 for which in range(2):
                     tau = obs_tau[gi] if which == 0 else obs_tau2[gi]
                     # An extremum tied with the switch (to round-off) is taken
-                    # now: after the switch its guard starts at zero.
-                    if tau < 0.0 or tau > tau_switch * (1.0 + 1e-12):
+                    # now: after the switch its guard starts at zero and it
+                    # would be lost. "Tied" is what will count as zero there
+                    # (rows.at_zero): within the time resolution of the run.
+                    if tau < 0.0 or tau > tau_switch * (1.0 + 1e-12) + TIME_TOL * time_scale:
                         continue
                     o = -1 - slot_gelem[slot, gi]
                     if n_ex >= events.shape[1] and not ring:
@@ -594,6 +632,8 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                     event_ids[EXTREMUM_OBSERVER, slot_ex] = o
                     event_ids[EXTREMUM_KIND, slot_ex] = kind
                     n_ex += 1
+                    # Past the extremum the rate has the other sign.
+                    g_side[gi] = -1.0 if kind > 0 else 1.0
                     if metrics_on:
                         if o == mt.OBS_DIFFERENCE:
                             mt.event_extremum(metric_acc, metric_params, t + tau, value)
@@ -692,6 +732,12 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
             for e in range(ne):
                 old_branch[e] = branch[e]
             branch[slot_gelem[slot, fired]] = slot_gtarget[slot, fired]
+            for i in range(n_obs):
+                obs_side[i] = 0.0
+            for gi in range(ng):
+                if slot_gtarget[slot, gi] < 0:
+                    obs_side[-1 - slot_gelem[slot, gi]] = g_side[gi]
+            after_switch = True
             # Usually the new regime is cached and the flow clearly stays in
             # it: then its guard rows settle it; otherwise the full test.
             target = slot_of[regime_index(branch, n_branch)]
