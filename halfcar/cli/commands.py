@@ -407,3 +407,33 @@ def cmd_export(args):
     for name in files:
         print(f"wrote {folder / name}")
     return EXIT_OK
+
+
+def cmd_report(args):
+    """The paper check as a document (halfcar.io.report): every claim of the
+    paper and each question it leaves open, run on the shipped scenarios."""
+    from pathlib import Path as _Path
+
+    from halfcar.io.report import SECTIONS, write_report
+
+    folder = _Path(args.output) if args.output else _Path("results") / "paper-check"
+    _say_if_compiling("sweep")
+    progress = Progress(getattr(args, "quiet", False))
+    done = []
+
+    def step(line):
+        progress(len(done), len(SECTIONS), line.split(": ", 1)[-1])
+        done.append(line)
+
+    try:
+        out_set = ResultSet(None, folder, force=args.force)
+    except OutputError as err:
+        raise BadInput(str(err)) from None
+    with out_set as out:
+        write_report(out.figures, progress=step)
+        signals.stop_if_signalled()
+        out.publish()
+    progress.close()
+    for p in sorted(folder.iterdir()):
+        print(f"wrote {p}")
+    return EXIT_OK

@@ -21,7 +21,7 @@ from halfcar._version import __version__
 from halfcar.base.errors import SimulationError
 from halfcar.cli.commands import (EXIT_OK, BadInput, cmd_chart, cmd_check, cmd_drive,
                                   cmd_plot, cmd_run, cmd_sweep)
-from halfcar.cli.commands import cmd_export
+from halfcar.cli.commands import cmd_export, cmd_report
 from halfcar.cli import signals
 from halfcar.cli.preflight import DEFAULT_MAX_GB
 from halfcar.io.publish import OutputError
@@ -99,6 +99,16 @@ def build_parser():
     plot.add_argument("-o", "--output", help="folder for the figures (default: the set's own)")
     plot.add_argument("--force", action="store_true", help="replace an existing -o folder")
     plot.set_defaults(func=cmd_plot)
+    report = sub.add_parser(
+        "report", help="check the paper's claims and write paper-check.md",
+        description="Run the shipped scenarios behind each of the paper's claims and each "
+        "question it leaves open; write DIR/paper-check.md (one section per claim: what "
+        "was run, the numbers, a figure, the command to reproduce) and its figures.")
+    report.add_argument("-o", "--output", metavar="DIR",
+                        help="folder for the report (default results/paper-check)")
+    report.add_argument("--force", action="store_true", help="replace an existing folder")
+    report.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    report.set_defaults(func=cmd_report)
     export = sub.add_parser(
         "export", help="write a results file's data as CSV files",
         formatter_class=argparse.RawDescriptionHelpFormatter,
