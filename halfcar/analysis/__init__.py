@@ -1,5 +1,6 @@
 """What is computed from the model and its motion: the paper's analytic chart
 (:mod:`.chart`), the flat-ride metrics (:mod:`.flat_ride`), sweeps
 (:mod:`.sweep`) and the chart check on them (:mod:`.chart_check`), the smart
-suspension's drive (:mod:`.drive`), ride comfort (:mod:`.comfort`), and the
-frequency response (:mod:`.frequency`)."""
+suspension's drive (:mod:`.drive`), ride comfort (:mod:`.comfort`), the
+frequency response (:mod:`.frequency`), and the paper's claims checked
+(:mod:`.paper_check`)."""

@@ -1,5 +1,6 @@
 """The ``halfcar`` command: the parser and exit codes (:mod:`.main`), the
-commands (:mod:`.commands`) and the one validation they share (:mod:`.preflight`)."""
+commands (:mod:`.commands`), the one validation they share (:mod:`.preflight`),
+clean stops on signals (:mod:`.signals`) and the progress line (:mod:`.progress`)."""
 
 from halfcar.cli.main import main
 

@@ -1,4 +1,4 @@
 """In and out: scenario files (:mod:`.scenario`) read as text
 (:mod:`.textfiles`), results files (:mod:`.hdf5`), tables for pandas, xarray
-and CSV (:mod:`.frames`), figures (:mod:`.plots`), and result sets published
-whole (:mod:`.publish`)."""
+and CSV (:mod:`.frames`), figures (:mod:`.plots`), the paper-check document
+(:mod:`.report`), and result sets published whole (:mod:`.publish`)."""
