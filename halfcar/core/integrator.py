@@ -26,6 +26,7 @@ from .jit import jit
 from .jumps import jump_damping
 from .locator import first_crossing, poly_value, poly_value_slope, second_crossing
 from . import metrics as mt
+from . import ride as rd
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
                      ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
 from .rows import TIME_TOL, row_dot
@@ -119,6 +120,30 @@ _BRACKET = 0   # cached map over a whole bracket of output steps
 _ONE_STEP = 1  # cached map over one output step
 _SERIES = 2    # local series (off the grid, or dt longer than a bracket)
 _SUB_STEP = 3  # cached map over a whole sub-step (dt longer than a bracket)
+_POOLED = 4    # a map of the run's interval pool (a length seen before in this regime)
+
+# The run's pool of maps for interval lengths that recur: road breakpoints
+# equally spaced in distance give intervals of a few lengths, bit for bit,
+# over and over (between the front's and the rear's breakpoints, and the
+# output grid). A length seen twice in one regime gets its map, built from
+# the same series rows at the same length; later intervals of exactly that
+# length are one product with it. The pool lives for one run only, so a
+# run's result never depends on the runs before it.
+_POOL, _SEEN = 16, 16
+
+
+@jit
+def _series_map(rows, slot, row0, tau, order, n_mech, n_cols, out, p):
+    """``out[p, :n_mech, :n_cols] = exp(Z tau)`` (mechanical rows) from the
+    series rows of :func:`halfcar.core.series.propagate_series`: entry
+    ``(i, c)`` is the polynomial ``sum_j rows[slot, row0 + i, c, j] tau^j``."""
+    for i in range(n_mech):
+        r = row0 + i
+        for c in range(n_cols):
+            acc = rows[slot, r, c, order]
+            for j in range(order - 1, -1, -1):
+                acc = acc * tau + rows[slot, r, c, j]
+            out[p, i, c] = acc
 
 
 
@@ -299,6 +324,13 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     obs_tau = np.zeros(n_guard_max)
     obs_tau2 = np.zeros(n_guard_max)
     old_branch = np.zeros(ne, dtype=np.int64)
+    pool_regime = np.full(_POOL, NO_REGIME, dtype=np.int64)
+    pool_h = np.zeros(_POOL)
+    pool_phi = np.zeros((_POOL, n, size))
+    pool_next = 0
+    seen_regime = np.full(_SEEN, NO_REGIME, dtype=np.int64)
+    seen_h = np.zeros(_SEEN)
+    seen_next = 0
     # Each observer's side just before a switch (+1 / -1; 0 unknown): an
     # extremum that falls on the switch to round-off is found after it, from
     # the side it then moves to (see "extremum at the switch" below).
@@ -314,6 +346,10 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     ring = not keep_trajectory
     flat_out = out_state.reshape(out_state.size)
     metrics_on = metric_params[mt.ON] > 0.0
+    # Ride metrics (halfcar.core.ride) ride on a metrics run, to its end.
+    ride_on = metrics_on and rd.is_on(metric_params)
+    n_ride = rd.n_outputs(metric_params) if metrics_on else 0
+    fourth = np.zeros(4 * MAX_ORDER + 1)
     counts[N_EVENTS] = 0
     counts[N_EXTREMA] = 0
     counts[N_WRITTEN] = 0
@@ -472,7 +508,9 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                     event_ids[EXTREMUM_KIND, slot_ex] = kind
                     n_ex += 1
                     if metrics_on:
-                        if o == mt.OBS_DIFFERENCE:
+                        if o >= mt.N_METRIC_OBSERVERS:
+                            rd.extremum(metric_acc, metric_params, o, t, value)
+                        elif o == mt.OBS_DIFFERENCE:
                             mt.event_extremum(metric_acc, metric_params, t, value)
                         elif mt.count_peak(metric_acc, metric_params, o, t, value, kind):
                             metric_acc[mt.X2] = row_dot(value_rows, mt.OBS_REAR, z)
@@ -522,8 +560,38 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                 mode = _SUB_STEP
                 _apply_map(slot_phi_br, slot, z, z1, n, slot_cols[slot, COLS_MAPS])
             else:
-                propagate_series(slot_vser, slot, n_obs, z, h, order, n,
-                                 slot_cols[slot, COLS_GENERATOR], z1, series_tmp)
+                n_gen = slot_cols[slot, COLS_GENERATOR]
+                # The order this interval needs (most are far shorter than
+                # the regime's longest step, which sets `order`).
+                rho_h = bracket_fraction * 2.0 * np.pi * h / slot_hmax[slot]
+                p_order = min(series_order(rho_h), order)
+                reg = slot_regime[slot]
+                hit = -1
+                for p in range(_POOL):
+                    if pool_h[p] == h and pool_regime[p] == reg:
+                        hit = p
+                        break
+                if hit < 0:
+                    for p in range(_SEEN):
+                        if seen_h[p] == h and seen_regime[p] == reg:
+                            # Seen once before: worth a map of its own.
+                            hit = pool_next
+                            pool_next = (pool_next + 1) % _POOL
+                            pool_h[hit] = h
+                            pool_regime[hit] = reg
+                            _series_map(slot_vser, slot, n_obs, h, p_order, n, n_gen,
+                                        pool_phi, hit)
+                            seen_regime[p] = NO_REGIME
+                            break
+                if hit >= 0:
+                    mode = _POOLED
+                    _apply_map(pool_phi, hit, z, z1, n, n_gen)
+                else:
+                    seen_h[seen_next] = h
+                    seen_regime[seen_next] = reg
+                    seen_next = (seen_next + 1) % _SEEN
+                    propagate_series(slot_vser, slot, n_obs, z, h, p_order, n, n_gen, z1,
+                                     series_tmp)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)
         cached = mode != _SERIES
 
@@ -541,8 +609,11 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
             # (their sides must stay known).
             need = mt.NEEDED
             if metrics_on and not switching:
-                need = mt.observer_needed(metric_acc, metric_params,
-                                          -1 - slot_gelem[slot, gi], t, t_end)
+                o = -1 - slot_gelem[slot, gi]
+                if o >= mt.N_METRIC_OBSERVERS:
+                    need = mt.NEEDED if rd.wants_peak(metric_params, o) else mt.NEVER
+                else:
+                    need = mt.observer_needed(metric_acc, metric_params, o, t, t_end)
                 if need == mt.NEVER:
                     continue
             g_cols = slot_cols[slot, COLS_GUARD0 + gi]
@@ -635,7 +706,9 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                     # Past the extremum the rate has the other sign.
                     g_side[gi] = -1.0 if kind > 0 else 1.0
                     if metrics_on:
-                        if o == mt.OBS_DIFFERENCE:
+                        if o >= mt.N_METRIC_OBSERVERS:
+                            rd.extremum(metric_acc, metric_params, o, t + tau, value)
+                        elif o == mt.OBS_DIFFERENCE:
                             mt.event_extremum(metric_acc, metric_params, t + tau, value)
                         elif mt.count_peak(metric_acc, metric_params, o, t + tau, value,
                                            kind):
@@ -674,6 +747,18 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                     mt.interval_integrals(metric_acc, metric_params, t, h_run, vcoef, m_order,
                                           min(series_order(2.0 * rho_h), 2 * m_order),
                                           square)
+            if ride_on:
+                # Each ride output's exact series over the interval crossed.
+                rho_h = bracket_fraction * 2.0 * np.pi * h_run / slot_hmax[slot]
+                r_order = min(series_order(rho_h), order)
+                top2 = min(series_order(2.0 * rho_h), 2 * r_order)
+                top4 = min(series_order(4.0 * rho_h), 4 * r_order)
+                for r in range(n_ride):
+                    series_coefficients(slot_vser, slot, mt.N_METRIC_OBSERVERS + r, z, r_order,
+                                        size, vcoef, 0)
+                    rd.add_interval(metric_acc, metric_params, t, h_run, branch, r, vcoef,
+                                    r_order, top2, top4, square, fourth)
+                rd.add_gated_time(metric_acc, metric_params, t, h_run, branch)
 
         # ---- output points inside a bracket, before any switch ----
         k_bracket = k
@@ -773,7 +858,7 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                 g_side[gi] = 1.0 if g1_val[gi] > 0.0 else -1.0
         t = t_end
         events_this_step = 0
-        if ring and metrics_on and mt.complete(metric_acc, metric_params, t):
+        if ring and metrics_on and not ride_on and mt.complete(metric_acc, metric_params, t):
             break  # a metrics run is done once nothing can change its metrics
 
     if n_ev < 0:

@@ -28,8 +28,9 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                   br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
                   nominal_branch, wheelbase, speeds, keys, left, right, slope,
                   road_start, height, level, band, duration, bracket_fraction, max_cluster,
-                  event_window, residual_window, max_slots, out, flags, status):
-    """Flat-ride metrics of every design at each of its speeds.
+                  event_window, residual_window, max_slots, ride_params, out, ride_out, flags,
+                  status):
+    """Flat-ride (and ride) metrics of every design at each of its speeds.
 
     Parameters
     ----------
@@ -37,8 +38,9 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         Per design: inverse mass matrix.
     elem_a, elem_b, n_branch, br_f0, br_has_guard, br_guard_row
         Shared element tables (see :func:`halfcar.core.integrator.integrate`).
-    obs_row, obs_value_row : ndarray, shape (3, N)
-        The observers of a metrics run (:mod:`halfcar.core.metrics`).
+    obs_row, obs_value_row : ndarray, shape (D, no, N)
+        Per design: the observers of a metrics run (:mod:`halfcar.core.metrics`),
+        then those of its ride metrics (:mod:`halfcar.core.ride`).
     br_k, br_c : ndarray, shape (D, ne, B)
         Per design: branch stiffness and damping.
     br_imp : ndarray, shape (D, ne, B, 2)
@@ -68,9 +70,15 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         Metric windows (s).
     max_slots : int
         Regime cache size.
+    ride_params : ndarray, shape (P,)
+        The ride metrics' parameters after the flat ride's
+        (:mod:`halfcar.core.ride`; empty: none), shared by the designs.
     out : ndarray, shape (D, S, N_METRICS)
         Written: the columns of :func:`halfcar.core.metrics.finish`; NaN
         where the run failed.
+    ride_out : ndarray, shape (D, S, A)
+        Written: the ride accumulator (:mod:`halfcar.core.ride`; ``A = 0``
+        without ride metrics).
     flags : ndarray of int, shape (D, S)
         Written: what could not be evaluated (``halfcar.core.metrics`` flags).
     status : ndarray of int, shape (D, S)
@@ -81,7 +89,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     nq = minv.shape[1]
     nr = elem_b.shape[1]
     ne = elem_a.shape[0]
-    n_obs = obs_row.shape[0]
+    n_obs = obs_row.shape[1]
     p = keys.shape[0]
     for d in prange(n_designs):
         # Thread-local copies: views of shared arrays would make both threads
@@ -90,7 +98,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         t_br_imp, t_offset = br_imp[d].copy(), offset[d].copy()
         t_elem_a, t_elem_b, t_n_branch = elem_a.copy(), elem_b.copy(), n_branch.copy()
         t_br_f0, t_has_guard, t_guard_row = br_f0.copy(), br_has_guard.copy(), br_guard_row.copy()
-        t_obs_row, t_obs_value_row = obs_row.copy(), obs_value_row.copy()
+        t_obs_row, t_obs_value_row = obs_row[d].copy(), obs_value_row[d].copy()
         t_keys, t_left, t_right, t_slope = keys.copy(), left.copy(), right.copy(), slope.copy()
         cache = new_cache(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
         no_trajectory = np.empty((0, 2 * nq))
@@ -106,8 +114,9 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         sch_height = np.empty(2 * p)
         sch_jump = np.empty(2 * p)
         sch_rate = np.empty(2 * p)
-        params = np.zeros(mt.N_PARAMS)
-        macc = np.zeros(mt.ACC_SIZE)
+        params = np.zeros(mt.N_PARAMS + ride_params.shape[0])
+        n_ride_acc = ride_out.shape[2]
+        macc = np.zeros(mt.ACC_SIZE + n_ride_acc)
         finished = np.zeros(mt.N_FINISHED)
         q0 = np.zeros(nq)
         qd0 = np.zeros(nq)
@@ -127,6 +136,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                 q0[i] = acc
             mt.set_params(params, road_start / v, (road_start + l) / v, event_window,
                           residual_window, level, band)
+            for c in range(ride_params.shape[0]):
+                params[mt.N_PARAMS + c] = ride_params[c]
             mt.reset_metric_acc(macc)
             # No output grid: two outputs, at 0 and at the end.
             run = RunTables(q0, qd0, init_h, init_r, sch_t[:ns], sch_axle[:ns],
@@ -138,6 +149,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             flags[d, j] = mt.finish(macc, params, height, finished)
             for c in range(mt.N_FINISHED):
                 out[d, j, c] = finished[c]
+            for c in range(n_ride_acc):
+                ride_out[d, j, c] = macc[mt.ACC_SIZE + c]
             if code != 0:
                 for c in range(N_METRICS):
                     out[d, j, c] = np.nan

@@ -466,3 +466,13 @@ def write_sweep_csv(folder, sweep):
         _write_csv(path, head + [f"{name} ({unit})"], keys + [np.asarray(grid).ravel()])
         paths.append(path)
     return paths
+
+
+def evaluation_to_pandas(evaluation):
+    """A DataFrame of an :class:`~halfcar.analysis.evaluate.Evaluation`: one
+    row per design, its variables, its metrics and its status (needs pandas)."""
+    pd = _need("pandas", "Evaluation.to_pandas()")
+    columns = {k: np.asarray(v) for k, v in evaluation.variables.items()}
+    columns.update({m: evaluation.values[:, j] for j, m in enumerate(evaluation.metrics)})
+    columns["status"] = evaluation.status
+    return pd.DataFrame(columns)

@@ -125,6 +125,57 @@ def weighting_response(name, f):
     return complex(out) if out.ndim == 0 else out
 
 
+def weighting_state_space(name):
+    """A continuous state-space realisation of an ISO 2631-1 weighting.
+
+    The analog stages (the transfer function of :func:`weighting_response`)
+    in cascade, each second-order stage ``(b2 s^2 + b1 s + b0) / (s^2 +
+    (w/Q) s + w^2)`` in the scaled form ``x1' = w x2``, ``x2' = -w x1 -
+    (w/Q) x2 + u`` (states of the size of their input over ``w``, not
+    ``w^2``: no state is many orders smaller than another). The cascade has
+    no direct feedthrough (the band-limiting low-pass has none), so a Dirac
+    pulse of the input moves the state by a finite jump.
+
+    Parameters
+    ----------
+    name : {"Wk", "Wd", "We"}
+
+    Returns
+    -------
+    a : ndarray, shape (n, n)
+        1/s.
+    b : ndarray, shape (n,)
+        Input vector (the weighted quantity's unit per unit input, times 1/s).
+    c : ndarray, shape (n,)
+        Output row: ``y = c . x``.
+    """
+    stages = _stages(name, lambda fc: 2 * math.pi * fc)
+    n = 2 * len(stages)
+    a = np.zeros((n, n))
+    b = np.zeros(n)
+    # Each stage's input is the previous stage's output c_prev . x + d_prev u.
+    c_prev = np.zeros(n)
+    d_prev = 1.0
+    for i, (num, den) in enumerate(stages):
+        w = math.sqrt(den[2])
+        two_zeta_w = den[1]
+        b2, b1, b0 = num
+        j = 2 * i
+        a[j, j + 1] = w
+        a[j + 1, j] = -w
+        a[j + 1, j + 1] = -two_zeta_w
+        a[j + 1, :] += c_prev       # input row: the previous output
+        b[j + 1] = d_prev
+        # y = b2 u + (b1 - b2 a1) x' + (b0 - b2 a0) x, x = x1 / w, x' = x2.
+        c = c_prev * b2
+        c[j] += (b0 - b2 * den[2]) / w
+        c[j + 1] += b1 - b2 * two_zeta_w
+        c_prev, d_prev = c, d_prev * b2
+    if d_prev != 0.0:
+        raise AssertionError("an ISO 2631-1 weighting has no direct feedthrough")
+    return a, b, c_prev
+
+
 def _sample_rate(name, fs):
     f2 = _params(name)["f2"]
     return validate.real("fs", fs, "Hz", gt=2 * f2)
