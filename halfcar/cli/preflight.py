@@ -2,8 +2,8 @@
 
 :func:`prepare` is the one validation that ``halfcar check`` and every
 command share: the scenario file (its text, schema, every case), the tables
-the command reads (``[sweep]``, ``[drive]``, ``[chart]``; ``check`` validates
-those present), the rules across keys (comfort needs a sample rate above
+the command reads (``[sweep]``, ``[drive]``, ``[chart]``, ``[optimize]``;
+``check`` validates those present), the rules across keys (comfort needs a sample rate above
 200 Hz; normalised metrics need a road with some height; the smart car needs
 a flat ride at each bump's speed), a size guard (memory and file size
 estimated up front, refused above a limit), and the output paths (a ``.h5``
@@ -21,6 +21,7 @@ from halfcar.base import validate
 from halfcar.io.publish import OutputError, ResultSet, set_paths
 from halfcar.io.scenario import (ScenarioError, chart_spec, drive_spec, load_scenario, sweep_spec,
                        Scenario)
+from halfcar.io.scenario import optimize_spec
 
 #: Default limit of the size guard (GB, 1e9 bytes): the larger of a run's
 #: estimated memory and results file. Raise it with ``--max-gb``.
@@ -35,7 +36,7 @@ class Plan:
     ----------
     scenario : Scenario
     command : str
-    sweep, drive, chart : SweepSpec, DriveSpec, ChartSpec or None
+    sweep, drive, chart, optimize : SweepSpec, DriveSpec, ChartSpec, OptimizeSpec or None
         The tables the command reads (for ``check``: those present).
     results : Path or None
         The results file to write.
@@ -50,6 +51,7 @@ class Plan:
     sweep: object = None
     drive: object = None
     chart: object = None
+    optimize: object = None
     results: Path = None
     figures: Path = None
     memory_bytes: float = 0.0
@@ -210,6 +212,70 @@ def _check_drive(scenario, plan):
     return spec
 
 
+def _check_optimize(scenario, plan):
+    """The ``[optimize]`` table against the scenario's first case: metrics the
+    car can have, the road they need, the seat, the method's package, the
+    variables applied to the car, and the size of the search."""
+    from halfcar.analysis import variables as design_variables
+    from halfcar.analysis.sweep import METRICS as FLAT_RIDE_METRICS
+    from halfcar.analysis.optimize import DEFAULT_MAXITER, DEFAULT_POPSIZE, POLISH_MAXITER
+
+    spec = optimize_spec(scenario)
+    case = scenario.cases[0]
+    v = case.vehicle
+    named = ([("optimize.objective" if "objective" in scenario.extras["optimize"]
+               else f"optimize.objectives[{i}]", m) for i, m in enumerate(spec.objectives)]
+             + [(f"optimize.constraints[{i}].metric", c["metric"])
+                for i, c in enumerate(spec.constraints)])
+    if any(m in FLAT_RIDE_METRICS for _, m in named):
+        _road_height(scenario, case, _case_prefix(scenario, case))
+    for key, m in named:
+        if m.startswith(("tyre_load_", "airborne_time_")) and not v.has_wheels:
+            _fail(scenario, key, f"{m} needs the car with wheels (4-DOF: give "
+                  "vehicle.front.wheel and vehicle.rear.wheel)")
+    if not spec.skip < case.duration:
+        _fail(scenario, "optimize.skip", f"out of range (got {validate.plain(spec.skip)} s, "
+              f"allowed < run.duration = {validate.plain(case.duration)} s)")
+    if spec.seat_position is not None and not -v.wheelbase <= spec.seat_position \
+            <= 2.0 * v.wheelbase:
+        _fail(scenario, "optimize.seat_position",
+              f"out of range (got {validate.plain(spec.seat_position)} m behind the front "
+              f"axle, allowed on the body: from -l = {-v.wheelbase:g} m to 2 l = "
+              f"{2 * v.wheelbase:g} m)")
+    if spec.method == "nsga2":
+        try:
+            import pymoo  # noqa: F401
+        except ImportError:
+            _fail(scenario, "optimize.method", "\"nsga2\" needs pymoo, which is not installed: "
+                  "pip install 'halfcar[optimize]'")
+    n_var = len(spec.variables)
+    popsize = spec.popsize or DEFAULT_POPSIZE
+    designs = ((spec.maxiter or DEFAULT_MAXITER) + 1) * max(5, popsize * n_var) \
+        + (POLISH_MAXITER * (2 * n_var + 2) if spec.polish else 0)
+    for corner in ("min", "max"):
+        assignment = {k: b[0] if corner == "min" else b[1] for k, b in spec.variables.items()}
+        try:
+            car = design_variables.apply(v, assignment)
+        except (ValueError, ArithmeticError) as err:
+            _fail(scenario, "optimize.variables", f"the car at every variable's {corner}: {err}")
+        speed = design_variables.speed_of(assignment, case.speed)
+        key = next((f"optimize.variables.{k}.{corner}" for k in assignment
+                    if k.startswith("run.speed")), "run.speed")
+        _road_at_speed(scenario, key, case.road, speed, car, case.duration)
+        steps = designs * case.duration * fastest_rate(car) * 16.0 / (2.0 * math.pi)
+        if not steps <= MAX_SUB_STEPS:
+            _fail(scenario, "optimize.maxiter",
+                  f"the search may evaluate about {designs:.3g} designs of "
+                  f"{validate.plain(case.duration)} s ((maxiter + 1) x popsize x "
+                  f"{n_var} variables, and the polish), about {steps:.2g} integration "
+                  f"steps at the car's fastest motion with every variable at its {corner}, "
+                  f"more than {MAX_SUB_STEPS:.0e}: lower optimize.maxiter or "
+                  "optimize.popsize, or shorten the runs")
+    plan.memory_bytes += designs * 8 * (2 * n_var + len(named) + 4)
+    plan.file_bytes += designs * 8 * (n_var + len(named) + 3)
+    return spec
+
+
 def _size_guard(scenario, plan, max_gb):
     limit = max_gb * 1e9
     worst = max(plan.memory_bytes, plan.file_bytes)
@@ -234,7 +300,7 @@ def prepare(path, command, output=None, force=False, max_gb=DEFAULT_MAX_GB):
     path : path-like or None
         The scenario file (``chart`` may have none: the paper's settings).
     command : str
-        ``"check"``, ``"run"``, ``"sweep"``, ``"drive"`` or ``"chart"``.
+        ``"check"``, ``"run"``, ``"sweep"``, ``"drive"``, ``"chart"`` or ``"optimize"``.
     output : path-like, optional
         ``-o``: the results file (``chart``: the figure folder).
     force : bool
@@ -248,7 +314,7 @@ def prepare(path, command, output=None, force=False, max_gb=DEFAULT_MAX_GB):
     else:
         scenario = load_scenario(path)
     plan = Plan(scenario, command)
-    needs_car = command in ("run", "sweep", "drive")
+    needs_car = command in ("run", "sweep", "drive", "optimize")
     if needs_car and not scenario.cases:
         _fail(scenario, "vehicle", "missing (required; a scenario with only a [chart] table "
               "is for halfcar chart)")
@@ -260,8 +326,10 @@ def prepare(path, command, output=None, force=False, max_gb=DEFAULT_MAX_GB):
         plan.drive = _check_drive(scenario, plan)
     if command == "chart" or (command == "check" and "chart" in scenario.extras):
         plan.chart = chart_spec(scenario)
+    if command == "optimize" or (command == "check" and "optimize" in scenario.extras):
+        plan.optimize = _check_optimize(scenario, plan)
     _size_guard(scenario, plan, max_gb)
-    if command in ("run", "sweep", "drive"):
+    if command in ("run", "sweep", "drive", "optimize"):
         results = Path(output) if output else Path("results") / f"{scenario.name}.h5"
         plan.results, plan.figures = set_paths(results)
         ResultSet(plan.results, plan.figures, force)  # exists? writable? (checked again at the end)

@@ -97,8 +97,14 @@ _CHART = {"f1": _num("Hz", gt=0.0), "zetas": ("array",), "epsilons": ("array",),
           "tau_min": _num("s", ge=0.0), "tau_max": _num("s", gt=0.0),
           "wheelbase": _num("m", gt=0.0), "example_speed_kmh": _num("km/h", gt=0.0),
           "example_epsilon": _num("", gt=0.0)}
+_OPTIMIZE = {"objective": _str(), "objectives": ("array",), "variables": ("table", None),
+             "constraints": ("array",), "method": _str("differential_evolution", "nsga2"),
+             "seed": ("integer", 0), "maxiter": ("integer", 1), "popsize": ("integer", 1),
+             "tol": _num("", ge=0.0), "polish": ("boolean",), "seat_position": _num("m"),
+             "skip": _num("s", ge=0.0)}
 _TOP = dict(_BODY, name=_str(), description=_str(), case=("cases",),
-            sweep=("table", _SWEEP), drive=("table", _DRIVE), chart=("table", _CHART))
+            sweep=("table", _SWEEP), drive=("table", _DRIVE), chart=("table", _CHART),
+            optimize=("table", _OPTIMIZE))
 
 #: Sets of keys of which at most one may be given (per table).
 _EXCLUSIVE = [
@@ -106,6 +112,7 @@ _EXCLUSIVE = [
     ("stiffness", "frequency", "stiffness_ratio"),
     ("speed", "speed_kmh"),
     ("values", "start"), ("values", "stop"), ("values", "num"),
+    ("objective", "objectives"),
 ]
 #: Tables a case replaces whole instead of merging into.
 _REPLACED = ("damper",)
@@ -144,8 +151,8 @@ class Scenario:
     sweep : dict or None
         The raw ``[sweep]`` table, if any (see :func:`sweep_spec`).
     extras : dict
-        The raw ``[drive]`` and ``[chart]`` tables, if any (see
-        :func:`drive_spec`, :func:`chart_spec`).
+        The raw ``[drive]``, ``[chart]`` and ``[optimize]`` tables, if any
+        (see :func:`drive_spec`, :func:`chart_spec`, :func:`optimize_spec`).
     data : dict
         The parsed base table (without cases).
     """
@@ -289,7 +296,7 @@ def load_scenario(path):
     reader.check_keys(data, _TOP, "")
     raw_cases = data.pop("case", None)
     sweep = data.pop("sweep", None)
-    extras = {key: data.pop(key) for key in ("drive", "chart") if key in data}
+    extras = {key: data.pop(key) for key in ("drive", "chart", "optimize") if key in data}
     if "name" in data:
         name = check_name(reader, "name", data.pop("name"), "the scenario name")
     else:
@@ -679,3 +686,153 @@ def drive_spec(scenario):
                       float(reader.require(b, "speed_kmh", where)) / 3.6))
     design = float(reader.require(t, "design_speed_kmh", "drive.")) / 3.6
     return DriveSpec(tuple(bumps), design)
+
+
+@dataclass(frozen=True)
+class OptimizeSpec:
+    """A validated ``[optimize]`` table (SI; the units of each key in
+    :data:`halfcar.analysis.variables.UNITS` and of each metric in
+    :data:`halfcar.analysis.evaluate.UNITS`)."""
+
+    variables: dict       # dotted key -> (min, max)
+    objectives: tuple     # metric names (one: a single objective)
+    constraints: tuple    # of {"metric": ..., "min"/"max": ...}
+    method: str
+    seed: object          # int or None (drawn at run time)
+    maxiter: object       # int or None (the default of halfcar.analysis.optimize)
+    popsize: object
+    tol: object
+    polish: bool
+    seat_position: object  # m behind the front axle, or None
+    skip: float           # s
+
+
+def _flat_variables(reader, table, prefix, out):
+    """``[optimize.variables]`` with its keys quoted (``"vehicle.rear.k" = {...}``)
+    or dotted (nested tables): the leaves are the tables with ``min``/``max``."""
+    for key, value in table.items():
+        where = f"{prefix}{key}"
+        if isinstance(value, dict) and value and not ({"min", "max"} & set(value)) \
+                and all(isinstance(v, dict) for v in value.values()):
+            _flat_variables(reader, value, where + ".", out)
+        else:
+            out[where] = value
+
+
+def _variable_kind(key):
+    """The schema's spec of a design variable's key (its unit and range as a
+    scenario value), or None."""
+    parts = key.split(".")
+    spec = _BODY
+    for part in parts[:-1]:
+        kind = spec.get(part)
+        if kind is None or kind[0] != "table":
+            return None
+        spec = kind[1]
+    kind = spec.get(parts[-1])
+    if kind is not None and kind[0] == "ratio":
+        return _num("", gt=0.0)
+    return kind
+
+
+def optimize_spec(scenario):
+    """The scenario's ``[optimize]`` table, validated (:class:`OptimizeSpec`).
+
+    Every error names the key: ``FILE: optimize.variables.KEY.min: ...``.
+    """
+    from halfcar.analysis import variables as design_variables
+    from halfcar.analysis.evaluate import METRICS, UNITS
+
+    reader = _Reader(scenario.path)
+    t = scenario.extras.get("optimize")
+    if t is None:
+        reader.fail("optimize", "missing (required by halfcar optimize): an [optimize] table "
+                    "with objective = \"<metric>\" and [optimize.variables] mapping dotted "
+                    "keys to { min = ..., max = ... }")
+
+    def metric(where, name):
+        if not isinstance(name, str):
+            reader.fail(where, f"must be a metric name (string), got {_type(name)} {name!r}")
+        if name not in UNITS:
+            close = difflib.get_close_matches(name, METRICS, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            reader.fail(where, f"unknown metric {name!r} (allowed: {', '.join(METRICS)}){hint}")
+        return name
+
+    if "objective" in t:
+        objectives = (metric("optimize.objective", t["objective"]),)
+    elif "objectives" in t:
+        objectives = tuple(metric(f"optimize.objectives[{i}]", n)
+                           for i, n in enumerate(t["objectives"]))
+        if len(set(objectives)) != len(objectives):
+            reader.fail("optimize.objectives", f"a metric is named twice (got "
+                        f"{', '.join(objectives)})")
+    else:
+        reader.fail("optimize", "missing one of objective (a metric), objectives (several, "
+                    "for a Pareto front) (required)")
+    method = t.get("method", "differential_evolution" if len(objectives) == 1 else "nsga2")
+    if method == "differential_evolution" and len(objectives) > 1:
+        reader.fail("optimize.method", f"\"differential_evolution\" minimises one objective "
+                    f"(got {len(objectives)} objectives); for a Pareto front give "
+                    "method = \"nsga2\"")
+    if "variables" not in t or not t["variables"]:
+        reader.fail("optimize.variables", "missing (required): a table mapping dotted keys "
+                    "to { min = ..., max = ... }, e.g. \"vehicle.rear.stiffness_ratio\" = "
+                    "{ min = 0.8, max = 1.6 }")
+    flat = {}
+    _flat_variables(reader, t["variables"], "", flat)
+    variables = {}
+    for key, bounds in flat.items():
+        where = f"optimize.variables.{key}"
+        if key not in design_variables.UNITS:
+            close = difflib.get_close_matches(key, design_variables.KEYS, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            reader.fail(where, f"not a design variable (allowed: "
+                        f"{', '.join(design_variables.KEYS)}){hint}")
+        unit = design_variables.UNITS[key]
+        if not isinstance(bounds, dict):
+            reader.fail(where, f"must be a table {{ min = ..., max = ... }} ({unit}), got "
+                        f"{_type(bounds)} {bounds!r}")
+        for part in bounds:
+            if part not in ("min", "max"):
+                reader.fail(f"{where}.{part}", "unknown key (allowed: max, min)")
+        kind = _variable_kind(key)
+        for part in ("min", "max"):
+            value = reader.require(bounds, part, where + ".")
+            reader.check_value(f"{where}.{part}", value,
+                               kind if kind is not None and kind[0] == "number"
+                               else _num(unit))
+        lo, hi = float(bounds["min"]), float(bounds["max"])
+        if not lo < hi:
+            reader.fail(f"{where}.max", f"out of range (got {bounds['max']!r} {unit}, allowed "
+                        f"> min = {bounds['min']!r} {unit})")
+        variables[key] = (lo, hi)
+    try:
+        design_variables.check_keys(variables)
+    except ValueError as err:
+        reader.fail("optimize.variables", str(err).removeprefix("variables: "))
+    constraints = []
+    for i, c in enumerate(t.get("constraints", [])):
+        where = f"optimize.constraints[{i}]"
+        if not isinstance(c, dict):
+            reader.fail(where, f"must be a table {{ metric = \"...\", max = ... }}, got "
+                        f"{_type(c)} {c!r}")
+        for part in c:
+            if part not in ("metric", "min", "max"):
+                reader.fail(f"{where}.{part}", "unknown key (allowed: max, metric, min)")
+        name = metric(f"{where}.metric", reader.require(c, "metric", where + "."))
+        if "min" not in c and "max" not in c:
+            reader.fail(where, f"give max and/or min (in {UNITS[name]})")
+        limits = {}
+        for part in ("min", "max"):
+            if part in c:
+                reader.check_value(f"{where}.{part}", c[part], _num(UNITS[name]))
+                limits[part] = float(c[part])
+        if limits.get("min", -math.inf) > limits.get("max", math.inf):
+            reader.fail(f"{where}.max", f"out of range (got {c['max']!r} {UNITS[name]}, "
+                        f"allowed >= min = {c['min']!r} {UNITS[name]})")
+        constraints.append({"metric": name, **limits})
+    return OptimizeSpec(variables, objectives, tuple(constraints), method, t.get("seed"),
+                        t.get("maxiter"), t.get("popsize"), t.get("tol"),
+                        t.get("polish", True), t.get("seat_position"),
+                        float(t.get("skip", 0.0)))
