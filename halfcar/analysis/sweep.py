@@ -104,53 +104,95 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
     if h == 0.0:
         raise ValueError("road: reference height is 0 m; the metrics are normalised by it")
     asms = [assemble(v) for v in vehicles]
+    out, _, status, flags = run_assembled(
+        asms, [metric_observers(a) for a in asms], np.array([v.wheelbase for v in vehicles]),
+        road, speeds, duration, event_window, residual_window, peak_band * h, progress)
+    return out, status, flags
+
+
+def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_window,
+                  residual_window, band, progress=False, ride_params=None, n_ride_acc=0):
+    """Run assembled designs in the parallel kernel (:func:`run_designs`'s engine).
+
+    Parameters
+    ----------
+    asms : sequence of Assembly, length D
+    observers : sequence of (ndarray, ndarray)
+        Per design, the observers' (rate rows, value rows), the three of a
+        metrics run first (:func:`~halfcar.simulation.assembly.metric_observers`).
+    wheelbase : ndarray, shape (D,)
+        m.
+    road : Road
+    speeds : ndarray, shape (D, S)
+        m/s.
+    duration, event_window, residual_window : float
+        s.
+    band : float
+        Hysteresis of the peak count (m).
+    progress : bool or callable
+    ride_params : ndarray, shape (P,), optional
+        Ride metrics' parameters (:mod:`halfcar.core.ride`), the same for
+        every design; none by default.
+    n_ride_acc : int
+        Length of the ride accumulator.
+
+    Returns
+    -------
+    metrics : ndarray, shape (D, S, 6)
+    ride : ndarray, shape (D, S, n_ride_acc)
+    status, flags : ndarray of int, shape (D, S)
+    """
+    speeds = np.ascontiguousarray(speeds, dtype=float)
+    ride_params = np.zeros(0) if ride_params is None else np.ascontiguousarray(ride_params,
+                                                                                dtype=float)
     out = np.empty(speeds.shape + (kernel.N_METRICS,))
+    ride = np.zeros(speeds.shape + (n_ride_acc,))
     status = np.empty(speeds.shape, dtype=np.int64)
     flags = np.empty(speeds.shape, dtype=np.int64)
     # Designs share one kernel call only if their elements switch alike
-    # (same branches and guards); the per-design tables are stacked.
+    # (same branches and guards) and they observe alike; the per-design
+    # tables are stacked.
     groups = {}
     for i, a in enumerate(asms):
         key = (a.n_branch.tobytes(), a.br_has_guard.tobytes(), a.br_guard_row.tobytes(),
-               a.br_f0.tobytes(), a.elem_a.tobytes(), a.elem_b.tobytes())
+               a.br_f0.tobytes(), a.elem_a.tobytes(), a.elem_b.tobytes(),
+               observers[i][0].shape)
         groups.setdefault(key, []).append(i)
     start = time.perf_counter()
     done = 0
+    n_designs = len(asms)
     for members in groups.values():
         idx = np.array(members)
-        sub_out = np.empty((idx.size,) + out.shape[1:])
-        sub_status = np.empty((idx.size, speeds.shape[1]), dtype=np.int64)
-        sub_flags = np.empty((idx.size, speeds.shape[1]), dtype=np.int64)
-        for lo, hi in _run_group([asms[i] for i in members], [vehicles[i] for i in members],
-                                 road, speeds[idx], duration, event_window,
-                                 residual_window, peak_band * h, sub_out, sub_flags,
-                                 sub_status):
+        sub = (np.empty((idx.size,) + out.shape[1:]), np.zeros((idx.size,) + ride.shape[1:]),
+               np.empty((idx.size, speeds.shape[1]), dtype=np.int64),
+               np.empty((idx.size, speeds.shape[1]), dtype=np.int64))
+        for lo, hi in _run_group([asms[i] for i in members], [observers[i] for i in members],
+                                 wheelbase[idx], road, speeds[idx], duration, event_window,
+                                 residual_window, band, ride_params, *sub):
             done += hi - lo
             if callable(progress):
-                progress(done * speeds.shape[1], len(asms) * speeds.shape[1], "sweep")
+                progress(done * speeds.shape[1], n_designs * speeds.shape[1], "sweep")
             elif progress:
-                frac = done / len(asms)
+                frac = done / n_designs
                 eta = (time.perf_counter() - start) * (1 / frac - 1)
                 print(f"\rsweep [{'#' * int(30 * frac):<30}] {100 * frac:5.1f} %  "
                       f"{done * speeds.shape[1]} designs, {eta:5.0f} s left", end="",
                       file=sys.stderr, flush=True)
-        out[idx] = sub_out
-        status[idx] = sub_status
-        flags[idx] = sub_flags
+        out[idx], ride[idx], status[idx], flags[idx] = sub
     if progress is True:
         print(file=sys.stderr)
-    return out, status, flags
+    return out, ride, status, flags
 
 
-def _run_group(asms, vehicles, road, speeds, duration, event_window, residual_window,
-               band, out, flags, status):
+def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
+               residual_window, band, ride_params, out, ride, status, flags):
     """Run designs of one element structure in chunks; yields each chunk's range."""
     a0 = asms[0]
     h = road.reference_height
     stack = lambda name: np.ascontiguousarray(np.stack([getattr(a, name) for a in asms]))
-    obs_row, obs_value_row = metric_observers(a0)
+    obs_row = np.ascontiguousarray(np.stack([o[0] for o in observers]))
+    obs_value_row = np.ascontiguousarray(np.stack([o[1] for o in observers]))
     keys, left, right, slope, _ = profile_breakpoints(*road.points())
-    wheelbase = np.array([v.wheelbase for v in vehicles])
     tables = {name: stack(name) for name in ("minv", "br_k", "br_c", "br_imp", "offset")}
     chunk = 64
     for lo in range(0, len(asms), chunk):
@@ -162,12 +204,13 @@ def _run_group(asms, vehicles, road, speeds, duration, event_window, residual_wi
             kernel.sweep_designs(
                 tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
                 tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
-                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, obs_row,
-                obs_value_row, tables["offset"][lo:hi], a0.nominal_branch,
+                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, obs_row[lo:hi],
+                obs_value_row[lo:hi], tables["offset"][lo:hi], a0.nominal_branch,
                 wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
-                keys, left, right, slope, road.start, h, road.final_height, band, duration,
+                keys, left, right, slope, road.start, h if h != 0.0 else 1.0,
+                road.final_height, band, duration,
                 BRACKET_FRACTION, MAX_CLUSTER, event_window, residual_window, MAX_SLOTS,
-                out[lo:hi], flags[lo:hi], status[lo:hi])
+                ride_params, out[lo:hi], ride[lo:hi], flags[lo:hi], status[lo:hi])
         finally:
             numba.set_parallel_chunksize(previous)
         yield lo, hi
@@ -322,7 +365,8 @@ _FLAG_TEXT = (
 def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
           duration: float = 5.0, event_window: float = EVENT_WINDOW,
           residual_window: float = RESIDUAL_WINDOW, peak_band: float = PEAK_BAND,
-          keep_damping_ratio: bool = True, progress=None) -> "SweepResult":
+          keep_damping_ratio: bool = True, progress=None, client=None, store=None,
+          resume: bool = False, chunk_size=None) -> "SweepResult":
     """Run every design of speed x stiffness ratio (x a third parameter).
 
     Parameters
@@ -350,6 +394,20 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
         ``progress(designs done, designs in all, "sweep")`` as chunks finish
         (the command line's :class:`halfcar.cli.progress.Progress`); None
         (default): the bar for more than 20 000 designs; False: nothing.
+    client : dask.distributed.Client, optional
+        Run on that Dask cluster instead (:mod:`halfcar.analysis.cluster_sweep`;
+        the ``dask`` extra): the same result, bit for bit, its designs in
+        index-range tasks written to a chunk store (docs/cluster.md).
+    store : path-like or ChunkStore, optional
+        With ``client``: the chunk store folder, seen by every worker
+        (:class:`halfcar.analysis.distributed.ChunkStore`); default a
+        temporary one (no resume). Removed after a successful merge.
+    resume : bool
+        With ``client``: take up the complete chunks of an existing store of
+        this same sweep instead of refusing it.
+    chunk_size : int, optional
+        With ``client``: designs per task (default about 32 tasks per worker,
+        whole rows of speeds).
 
     Returns
     -------
@@ -376,6 +434,15 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
         values = validate.real_array(f"third axis {name}", values, "")
         if values.size == 0:
             raise ValueError(f"third axis {name}: needs at least one value")
+    if client is not None:
+        from halfcar.analysis.cluster_sweep import sweep_on_cluster
+
+        return sweep_on_cluster(client, vehicle, road, speeds, ratios, name, values, duration,
+                                event_window, residual_window, peak_band, keep_damping_ratio,
+                                progress, store, resume, chunk_size)
+    if store is not None or resume or chunk_size is not None:
+        raise ValueError("store, resume and chunk_size apply to a sweep on a Dask cluster: "
+                         "pass client= too")
     cars = [design(vehicle, k, name, value, keep_damping_ratio)
             for value in values for k in ratios]
     grid = np.broadcast_to(speeds, (len(cars), speeds.size))
