@@ -140,25 +140,32 @@ def cmd_sweep(args):
     from halfcar.io.hdf5 import write_sweep
     from halfcar.analysis.sweep import sweep
 
+    from halfcar.cli.cluster import DaskRun
+
     plan = _plan(args, "sweep")
+    cluster = DaskRun(args, plan.results)  # --dask, --resume: checked before anything runs
     _say_if_compiling("sweep")
     progress = Progress(getattr(args, "quiet", False))
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
-    result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
-                   third=spec.third, duration=case.duration,
-                   event_window=case.event_window, residual_window=case.residual_window,
-                   peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio,
-                   progress=progress)
+    with cluster.sweep_options() as on_cluster:
+        result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
+                       third=spec.third, duration=case.duration,
+                       event_window=case.event_window, residual_window=case.residual_window,
+                       peak_band=case.peak_band, keep_damping_ratio=spec.keep_damping_ratio,
+                       progress=progress, **on_cluster)
     progress(1, 1, "chart check")
     check = check_chart(result)
     with ResultSet(plan.results, plan.figures, args.force) as out:
         write_sweep(out.file, scenario.text, scenario.name, result, check, force=True)
         sweep_figures(out.figures, result, check, title=scenario.name)
         written = _published(out, plan)
+    cluster.finish()  # the chunk store goes once the result set is in place
     progress.close()
     print(f"{scenario.name}: {result.designs} designs in {result.seconds:.2f} s "
           f"({result.designs / result.seconds:.0f} designs/s), case {case.name}")
+    if cluster.summary():
+        print(cluster.summary())
     for a in range(result.third_values.size):
         print(check_table(check, a))
         print()
@@ -233,7 +240,8 @@ def cmd_check(args):
     plan = _plan(args, "check")
     scenario = plan.scenario
     tables = [name for name, spec in (("[sweep]", plan.sweep), ("[drive]", plan.drive),
-                                      ("[chart]", plan.chart)) if spec is not None]
+                                      ("[chart]", plan.chart), ("[optimize]", plan.optimize))
+              if spec is not None]
     print(f"{scenario.path}: valid, {len(scenario.cases)} case(s)"
           + (f"; {', '.join(tables)} valid" if tables else ""))
     _print_cases(scenario)
@@ -325,6 +333,10 @@ def cmd_plot(args):
             name = f.attrs.get("scenario_name", path.stem)
         if kind == "sweep":
             result, check = read_sweep(path)
+        elif kind == "optimize":
+            from halfcar.io.optimum import read_optimum
+
+            result = read_optimum(path)[0]
         else:
             data = read_results(path)
     except (OSError, KeyError, ValueError) as err:
@@ -336,6 +348,10 @@ def cmd_plot(args):
     with out_set as out:
         if kind == "sweep":
             sweep_figures(out.figures, result, check, title=name)
+        elif kind == "optimize":
+            from halfcar.io.optimize_plots import optimize_figures
+
+            optimize_figures(out.figures, result, title=name)
         else:
             results_figures(out.figures, data, title=name)
         signals.stop_if_signalled()

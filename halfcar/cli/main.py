@@ -1,4 +1,4 @@
-"""The ``halfcar`` command: run, check, sweep, chart, drive, plot and export.
+"""The ``halfcar`` command: run, check, sweep, chart, drive, optimize, plot and export.
 
 Exit codes: 0 success; 2 a problem with what was given (a scenario key:
 ``FILE: key.path: what is wrong (got VALUE UNIT, allowed ...)``; an option;
@@ -22,8 +22,11 @@ from halfcar.base.errors import SimulationError
 from halfcar.cli.commands import (EXIT_OK, BadInput, cmd_chart, cmd_check, cmd_drive,
                                   cmd_plot, cmd_run, cmd_sweep)
 from halfcar.cli.commands import cmd_export, cmd_report
+from halfcar.cli.optimize import cmd_optimize
 from halfcar.cli import signals
+from halfcar.cli.explore import cmd_explore
 from halfcar.cli.preflight import DEFAULT_MAX_GB
+from halfcar.cli.cluster import add_dask_options
 from halfcar.io.publish import OutputError
 
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
@@ -62,6 +65,7 @@ def build_parser():
                          help="no progress line (there is none when stderr is not a terminal)")
         size_option(cmd)
         cmd.set_defaults(func=func)
+        return cmd
 
     writer("run", cmd_run, "simulate every case of a scenario file",
            "Simulate every case; write results/<name>.h5 and figures "
@@ -73,11 +77,12 @@ def build_parser():
     check.add_argument("scenario", help="scenario file (TOML)")
     size_option(check)
     check.set_defaults(func=cmd_check)
-    writer("sweep", cmd_sweep, "sweep speed x stiffness ratio and check the chart",
-           "Run the scenario's [sweep] grid (speed x stiffness ratio, optionally x "
-           "dynamic_index | zeta | epsilon) with in-kernel metrics, check the analytic "
-           "chart, write results/<name>.h5 and figures, print the check.",
-           "scenario file (TOML) with a [sweep] table")
+    sweep = writer("sweep", cmd_sweep, "sweep speed x stiffness ratio and check the chart",
+                   "Run the scenario's [sweep] grid (speed x stiffness ratio, optionally x "
+                   "dynamic_index | zeta | epsilon) with in-kernel metrics, check the analytic "
+                   "chart, write results/<name>.h5 and figures, print the check.",
+                   "scenario file (TOML) with a [sweep] table")
+    add_dask_options(sweep)
     chart = sub.add_parser("chart", help="draw the paper's design charts (Figures 4-7)",
                            description="Draw k = k2/k1 against tau = l/v for each eps and "
                            "zeta1, and the design chart over (tau, eps) with the street-car "
@@ -92,6 +97,17 @@ def build_parser():
            "(rear stiffness from the chart for each speed) and two passive cars (chart at "
            "the design speed; Olley's ratio); print, write results and a figure.",
            "scenario file (TOML) with a [drive] table")
+    optimize_cmd = writer("optimize", cmd_optimize,
+                          "search the design variables for the least metric",
+           "Search the scenario's [optimize] variables within their bounds for the least "
+           "objective under the constraints (differential evolution, polished; several "
+           "objectives: a Pareto front by NSGA-II); write results/<name>.h5 with /optimum "
+           "and every design evaluated, and figures; print the optimum.",
+           "scenario file (TOML) with an [optimize] table")
+    optimize_cmd.add_argument("--dask", metavar="ADDRESS", help=(
+        "evaluate each batch on a Dask cluster: local:N, tcp://HOST:PORT or a scheduler "
+        "file (.json); the same optimum, bit for bit (pip install 'halfcar[dask]', "
+        "docs/cluster.md)"))
     plot = sub.add_parser("plot", help="redraw the figures of a results file",
                           description="Redraw the figures of a results file into its "
                           "figure folder (replaced whole), or into -o DIR.")
@@ -133,6 +149,19 @@ def build_parser():
     export.add_argument("--force", action="store_true", help="replace an existing DIR (once "
                         "the new one is complete)")
     export.set_defaults(func=cmd_export)
+    explore = sub.add_parser(
+        "explore", help="explore flat-ride designs in the browser",
+        description="Serve the flat-ride explorer on this machine (127.0.0.1) and open it in "
+        "the browser: move speed, stiffness ratio, frequencies, dampers, wheels and road, "
+        "and see the exact motion, the metrics and the chart at once; export the design as "
+        "a scenario file. Needs the explore extra: pip install 'halfcar[explore]'.")
+    explore.add_argument("scenario", nargs="?", help="scenario file (TOML) whose first case "
+                         "is the starting design (default: the reference sedan)")
+    explore.add_argument("--port", type=int, default=5006, metavar="N",
+                         help="port on 127.0.0.1 (default 5006; 0: any free port)")
+    explore.add_argument("--no-browser", action="store_true",
+                         help="print the address only, do not open a browser")
+    explore.set_defaults(func=cmd_explore)
     return parser
 
 
