@@ -129,7 +129,7 @@ _POOLED = 4    # a map of the run's interval pool (a length seen before in this 
 # the same series rows at the same length; later intervals of exactly that
 # length are one product with it. The pool lives for one run only, so a
 # run's result never depends on the runs before it.
-_POOL, _SEEN = 16, 16
+_POOL, _SEEN = 32, 32
 
 
 @jit
