@@ -216,6 +216,7 @@ def evaluate(vehicle: Vehicle, road: Road, speed=None, variables=None,
     status = np.zeros(n, dtype=np.int64)
     messages = {}
     asms, observers, setups, wheelbase, speeds, built = [], [], [], [], [], []
+    scheduled = set()
     for i in range(n):
         assignment = {k: a[i] for k, a in values.items()}
         try:
@@ -227,7 +228,9 @@ def evaluate(vehicle: Vehicle, road: Road, speed=None, variables=None,
                                                   <= 2.0 * v.wheelbase):
                 raise ValueError(f"seat_position = {seat_position!r} m: must be within "
                                  f"[-l, 2 l] of the front axle (l = {v.wheelbase!r} m)")
-            schedule(road, s, v.wheelbase, duration)  # times and rates finite
+            if (s, v.wheelbase) not in scheduled:  # times and rates finite, once per pair
+                schedule(road, s, v.wheelbase, duration)
+                scheduled.add((s, v.wheelbase))
             asm = assemble(v)
             if ride:
                 setup = ride_setup(asm, v, ride, weightings, seat_position, skip)
