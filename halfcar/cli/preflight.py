@@ -163,6 +163,23 @@ def _check_sweep(scenario, plan):
         if not 0.0 < z < 1.0:
             _fail(scenario, key, f"the chart check needs an underdamped front: damping ratio "
                   f"{validate.plain(float(z))} (allowed 0 < zeta < 1)")
+    # Every design the grid builds must be a car halfcar accepts: each value
+    # of the third axis with the smallest and the largest ratio.
+    from halfcar.analysis.sweep import design
+
+    third_name, third_values = (None, [None]) if spec.third is None else spec.third
+    for value in third_values:
+        for ratio in (float(min(spec.stiffness_ratios)), float(max(spec.stiffness_ratios))):
+            try:
+                design(v, ratio, third_name, None if value is None else float(value),
+                       spec.keep_damping_ratio)
+            except (ValueError, ArithmeticError) as err:
+                where = "sweep.third.values" if value is not None else "sweep.stiffness_ratio"
+                _fail(scenario, where, f"a design of the grid is no valid car "
+                      f"(k2/k1 = {validate.plain(ratio)}"
+                      + ("" if value is None else
+                         f", {third_name} = {validate.plain(float(value))}")
+                      + f"): {err}")
     n = spec.speeds.size * spec.stiffness_ratios.size * (
         1 if spec.third is None else spec.third[1].size)
     stiffest = v.replace(rear=dataclasses.replace(

@@ -84,6 +84,8 @@ CASES = [
     ("sweep range backwards", append(SWEEP.replace("stop = 60.0", "stop = 10.0")), "sweep", ["sweep.speed_kmh.stop", "start"], {}),
     ("sweep third values and range", append(SWEEP + 'third = { name = "dynamic_index", values = [0.9, 1.1], start = 0.8 }\n'), "sweep", ["sweep.third", "values, start"], {}),
     ("sweep third zeta over 1", append(SWEEP + 'third = { name = "zeta", values = [0.5, 1.2] }\n'), "sweep", ["sweep.third.values", "underdamped"], {}),
+    ("sweep third value no car", append(SWEEP + 'third = { name = "dynamic_index", values = [1e308, 1.0] }\n'), "sweep", ["sweep.third.values", "no valid car", "dynamic_index = 1e+308"], {}),
+    ("sweep ratio no car", append(SWEEP.replace("stop = 1.5", "stop = 1e308")), "sweep", ["sweep.stiffness_ratio", "no valid car"], {}),
     ("sweep without a table", lambda t: t, "sweep", ["sweep", "missing"], {}),
     ("drive's unused settle", append(DRIVE + "settle = 2.0\n"), "drive", ["drive.settle", "unknown key"], {}),
     ("drive bump too slow", append(DRIVE.replace("speed_kmh = 30.0", "speed_kmh = 2.0")), "drive", ["drive.bumps[0].speed_kmh", "no flat ride"], {}),
