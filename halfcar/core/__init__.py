@@ -14,17 +14,21 @@ The kernel rules, stated once
   places: an early ``return``, a ``break`` out of a ``for`` loop, or a call
   that may fail (any call numba does not inline). So the hot kernels pass
   slot indices instead of views, take scalars for the metric calls, have
-  **one exit** (``while`` loops with flags), use their arrays at that exit,
-  and are inlined at numba level where they call each other (the locator).
+  **one exit** (``while`` loops with flags) and use their arrays at that
+  exit.
 - **Work arrays once per call**, before the main loop.
 - **Few arguments from Python.** Each array a kernel takes from Python costs
   an argument check and an unboxing; the integrator's entry takes a few flat
   buffers (:mod:`.packed`) and cuts its named tables (:mod:`.tables`) from
   them inside numba.
-- **Inline what measures faster, not more.** Scalar-only helpers
-  (:func:`.integrator._plan_interval`, the jump impulse) are inlined at no
-  cost; the branch-settling block stays inside the integrator's loop
-  because pulled out it measured 18 % slower.
+- **One signature per kernel, no numba-level inlining.** :mod:`.jit` types
+  a kernel called from a kernel by its arguments' plain types (a constant
+  argument would otherwise compile a specialisation of its own) and does not
+  use ``inline="always"``, which re-types the callee at every call site:
+  LLVM inlines the small kernels anyway, and without them a first run
+  compiles a quarter faster at the same speed (``benchmarks/cold_start.py``,
+  ``benchmarks/single_run.py``). The branch-settling block stays inside the
+  integrator's loop because pulled out it measured 18 % slower.
 - **Caches notice only their own file.** numba's on-disk cache notices a
   change to the file that defines a kernel, not to the kernels it calls from
   other files: after editing a core module, delete the cached kernels

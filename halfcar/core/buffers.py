@@ -10,33 +10,33 @@ multiple of that many entries (1: sections back to back).
 from .jit import jit
 
 
-@jit(inline="always")
+@jit
 def section_length(count, align):
     """``count`` rounded up to a multiple of ``align``."""
     return (count + align - 1) // align * align
 
 
-@jit(inline="always")
+@jit
 def cut(buf, at, count, align):
     """``buf[at:at + count]`` and the next section's start."""
     return buf[at:at + count], at + section_length(count, align)
 
 
-@jit(inline="always")
+@jit
 def cut2(buf, at, a, b, align):
     """A section of shape (a, b)."""
     flat, after = cut(buf, at, a * b, align)
     return flat.reshape((a, b)), after
 
 
-@jit(inline="always")
+@jit
 def cut3(buf, at, a, b, c, align):
     """A section of shape (a, b, c)."""
     flat, after = cut(buf, at, a * b * c, align)
     return flat.reshape((a, b, c)), after
 
 
-@jit(inline="always")
+@jit
 def cut4(buf, at, a, b, c, d, align):
     """A section of shape (a, b, c, d)."""
     flat, after = cut(buf, at, a * b * c * d, align)

@@ -9,6 +9,13 @@ defective (a critically damped mode has a repeated eigenvalue with a single
 eigenvector), where ``V diag(exp(l)) V^-1`` loses all accuracy. Padé with
 scaling and squaring needs no eigenvectors and is backward stable to about
 unit roundoff for every matrix.
+
+Products and the one linear solve are written as loops rather than calls to
+BLAS and LAPACK: the matrices are small (the mechanical state, the road and
+the filters: up to a few dozen), the loops give the same bits on every CPU
+(BLAS chooses its kernels by CPU), and they compile to a fraction of the code
+numba generates for ``@`` and ``np.linalg.solve``, which every kernel that
+fills a regime would otherwise carry.
 """
 
 import numpy as np
@@ -67,6 +74,41 @@ def norm1(a):
 
 
 @jit
+def _product(a, b):
+    """``a b`` of two square matrices, each entry summed over ``k`` in
+    order. Loops, not BLAS: BLAS picks its kernels (and its use of fused
+    multiply-adds) by CPU, so its last bits differ between machines; these
+    are the same on every one, and compile to far less code."""
+    n = a.shape[0]
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += a[i, k] * b[k, j]
+            out[i, j] = acc
+    return out
+
+
+@jit
+def _add_scaled(out, c, x):
+    """``out += c x`` in place."""
+    n = out.shape[0]
+    for i in range(n):
+        for j in range(n):
+            out[i, j] += c * x[i, j]
+
+
+@jit
+def _scaled_identity(n, c):
+    """``c I``, shape (n, n)."""
+    out = np.zeros((n, n))
+    for i in range(n):
+        out[i, i] = c
+    return out
+
+
+@jit
 def _pade_low(a, b):
     """``U`` and ``V`` of the Padé approximant of odd degree ``m`` = 3..9.
 
@@ -75,30 +117,86 @@ def _pade_low(a, b):
     b_0..b_m, ``m`` odd.
     """
     n = a.shape[0]
-    eye = np.eye(n)
-    a2 = a @ a
+    a2 = _product(a, a)
     power = a2
-    u_poly = b[1] * eye + b[3] * a2
-    v = b[0] * eye + b[2] * a2
+    u_poly = _scaled_identity(n, b[1])
+    _add_scaled(u_poly, b[3], a2)
+    v = _scaled_identity(n, b[0])
+    _add_scaled(v, b[2], a2)
     for k in range(2, (b.shape[0] - 1) // 2 + 1):
-        power = power @ a2
-        u_poly += b[2 * k + 1] * power
-        v += b[2 * k] * power
-    return a @ u_poly, v
+        power = _product(power, a2)
+        _add_scaled(u_poly, b[2 * k + 1], power)
+        _add_scaled(v, b[2 * k], power)
+    return _product(a, u_poly), v
 
 
 @jit
 def _pade13(a, b):
     """``U`` and ``V`` of the degree-13 Padé approximant, in 6 products."""
-    eye = np.eye(a.shape[0])
-    a2 = a @ a
-    a4 = a2 @ a2
-    a6 = a4 @ a2
-    u = a @ (a6 @ (b[13] * a6 + b[11] * a4 + b[9] * a2)
-             + b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * eye)
-    v = (a6 @ (b[12] * a6 + b[10] * a4 + b[8] * a2)
-         + b[6] * a6 + b[4] * a4 + b[2] * a2 + b[0] * eye)
+    n = a.shape[0]
+    a2 = _product(a, a)
+    a4 = _product(a2, a2)
+    a6 = _product(a4, a2)
+    # U = A (A6 (b13 A6 + b11 A4 + b9 A2) + b7 A6 + b5 A4 + b3 A2 + b1 I)
+    inner = np.zeros((n, n))
+    _add_scaled(inner, b[13], a6)
+    _add_scaled(inner, b[11], a4)
+    _add_scaled(inner, b[9], a2)
+    outer = _product(a6, inner)
+    _add_scaled(outer, b[7], a6)
+    _add_scaled(outer, b[5], a4)
+    _add_scaled(outer, b[3], a2)
+    for i in range(n):
+        outer[i, i] += b[1]
+    u = _product(a, outer)
+    # V = A6 (b12 A6 + b10 A4 + b8 A2) + b6 A6 + b4 A4 + b2 A2 + b0 I
+    inner[:, :] = 0.0
+    _add_scaled(inner, b[12], a6)
+    _add_scaled(inner, b[10], a4)
+    _add_scaled(inner, b[8], a2)
+    v = _product(a6, inner)
+    _add_scaled(v, b[6], a6)
+    _add_scaled(v, b[4], a4)
+    _add_scaled(v, b[2], a2)
+    for i in range(n):
+        v[i, i] += b[0]
     return u, v
+
+
+@jit
+def _solve_in_place(a, b):
+    """Overwrite ``b`` with ``a^-1 b`` (``a`` with its LU factors): Gaussian
+    elimination with partial pivoting, as LAPACK's ``dgesv``, in loops (the
+    same bits on every CPU). A zero pivot leaves infinities and NaNs, which
+    the callers see as a non-finite map."""
+    n = a.shape[0]
+    m = b.shape[1]
+    for col in range(n):
+        pivot = col
+        largest = abs(a[col, col])
+        for r in range(col + 1, n):
+            if abs(a[r, col]) > largest:
+                largest = abs(a[r, col])
+                pivot = r
+        if pivot != col:
+            for c in range(n):
+                a[col, c], a[pivot, c] = a[pivot, c], a[col, c]
+            for c in range(m):
+                b[col, c], b[pivot, c] = b[pivot, c], b[col, c]
+        d = a[col, col]
+        for r in range(col + 1, n):
+            f = a[r, col] / d
+            a[r, col] = f
+            for c in range(col + 1, n):
+                a[r, c] -= f * a[col, c]
+            for c in range(m):
+                b[r, c] -= f * b[col, c]
+    for col in range(n - 1, -1, -1):
+        for c in range(m):
+            acc = b[col, c]
+            for k in range(col + 1, n):
+                acc -= a[col, k] * b[k, c]
+            b[col, c] = acc / a[col, col]
 
 
 @jit
@@ -108,7 +206,7 @@ def expm(a):
     Parameters
     ----------
     a : ndarray of float64, shape (n, n)
-        Square matrix, any ``n`` (written for ``n`` of 2..16). Not modified.
+        Square matrix, any ``n`` (written for ``n`` of 2..50). Not modified.
 
     Returns
     -------
@@ -120,30 +218,45 @@ def expm(a):
     The Padé degree is the lowest ``m`` in (3, 5, 7, 9) with
     ``||A||_1 <= theta_m``; otherwise ``A`` is scaled by ``2^-s``,
     ``s = max(0, ceil(log2(||A||_1 / theta_13)))``, the degree-13 approximant
-    ``r = (V - U)^-1 (V + U)`` is formed and squared ``s`` times.
+    ``r = (V - U)^-1 (V + U)`` is formed and squared ``s`` times. Every
+    product and the solve are plain loops in a fixed order (no BLAS or
+    LAPACK): the result is the same to the last bit on every CPU.
     """
-    a = np.ascontiguousarray(a)
     n = a.shape[0]
-    if not np.all(np.isfinite(a)):
-        # Guard: an inf or nan has no squaring count s (and solve would raise).
+    finite = True
+    for i in range(n):
+        for j in range(n):
+            if not np.isfinite(a[i, j]):
+                finite = False
+    if not finite:
+        # Guard: an inf or nan has no squaring count s.
         return np.full((n, n), np.nan)
     norm = norm1(a)
     s = 0
-    if norm <= _THETA_3:
-        u, v = _pade_low(a, _B3)
-    elif norm <= _THETA_5:
-        u, v = _pade_low(a, _B5)
-    elif norm <= _THETA_7:
-        u, v = _pade_low(a, _B7)
-    elif norm <= _THETA_9:
-        u, v = _pade_low(a, _B9)
+    if norm <= _THETA_9:
+        # One call site, the coefficients chosen first: LLVM inlines it,
+        # and four sites would be four copies.
+        b = _B9
+        if norm <= _THETA_3:
+            b = _B3
+        elif norm <= _THETA_5:
+            b = _B5
+        elif norm <= _THETA_7:
+            b = _B7
+        u, v = _pade_low(a, b)
     else:
         s = max(0, int(np.ceil(np.log2(norm / _THETA_13))))
         # 2^-s is exact, so the scaling adds no rounding error.
-        u, v = _pade13(a * 2.0 ** (-s), _B13)
-    # numba's solve returns a Fortran-ordered array; C order keeps @ on BLAS's
-    # fast path and gives callers one layout.
-    x = np.ascontiguousarray(np.linalg.solve(v - u, v + u))
+        scale = 2.0 ** (-s)
+        scaled = np.empty((n, n))
+        for i in range(n):
+            for j in range(n):
+                scaled[i, j] = a[i, j] * scale
+        u, v = _pade13(scaled, _B13)
+    # r = (V - U)^-1 (V + U)
+    lhs = v - u
+    x = v + u
+    _solve_in_place(lhs, x)
     for _ in range(s):
-        x = x @ x
+        x = _product(x, x)
     return x

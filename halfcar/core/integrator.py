@@ -26,9 +26,10 @@ from .jit import jit
 from .jumps import jump_damping
 from .locator import first_crossing, poly_value, poly_value_slope, second_crossing
 from . import metrics as mt
+from .packed import INPUT_NE, OUT_INT_HEAD, OUT_REAL_HEAD, unpack_inputs
 from . import ride as rd
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
-                     ORDER_BRACKET, ORDER_SHORT, fill_slot, regime_index)
+                     ORDER_BRACKET, ORDER_SHORT, cache_views, fill_slot, regime_index)
 from .rows import TIME_TOL, row_dot
 from .series import ROW_STRIDE, propagate_series, series_coefficients, series_order
 from .settle import MAX_DERIVATIVE, drop_round_off, guard_state, select_branches
@@ -147,7 +148,7 @@ def _series_map(rows, slot, row0, tau, order, n_mech, n_cols, out, p):
 
 
 
-@jit(inline="always")
+@jit
 def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
     """How to cross the next interval from ``t`` (the next output is ``k``):
     ``(mode, t_end, m_steps)``. On the grid, a bracket of as many output
@@ -175,10 +176,59 @@ def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
 
 
 @jit
-def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
-              out_state, keep_trajectory, metric_params, metric_acc,
-              branch_start, events, event_ids, counts, fail_time):
+def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
+              cache_real, cache_int, out_state, keep_trajectory, metric_params,
+              metric_acc, out_real, out_int):
+    """:func:`integrate_tables` on flat buffers: the integrator's entry from
+    Python (:mod:`halfcar.core.packed`), a dozen arrays to unbox instead of
+    sixty.
+
+    Parameters
+    ----------
+    real_in, int_in : ndarray
+        The car's and the run's tables, from
+        :func:`halfcar.core.packed.pack_inputs`.
+    cache_real, cache_int : ndarray
+        A regime cache, from :func:`halfcar.core.regime.new_cache_buffers`.
+    dt, n_out, bracket_fraction, max_cluster, out_state, keep_trajectory
+        As in :func:`integrate_tables`.
+    metric_params, metric_acc
+        As in :func:`integrate_tables`.
+    out_real, out_int : ndarray, shapes (OUT_REAL_HEAD + 3 capacity,),
+            (OUT_INT_HEAD + ne + 4 capacity,)
+        Written: ``fail_time`` then the float event buffer; ``counts``,
+        ``branch_start`` then the integer event buffer (rows as in
+        :func:`integrate_tables`, each ``capacity`` long).
+
+    Returns
+    -------
+    int
+        Status code.
+    """
+    car, run = unpack_inputs(real_in, int_in)
+    cache = cache_views(cache_real, cache_int)
+    ne = int_in[INPUT_NE]
+    capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
+    fail_time = out_real[0:OUT_REAL_HEAD]
+    events = out_real[OUT_REAL_HEAD:OUT_REAL_HEAD + 3 * capacity].reshape((3, capacity))
+    counts = out_int[0:OUT_INT_HEAD]
+    branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne]
+    event_ids = out_int[OUT_INT_HEAD + ne:OUT_INT_HEAD + ne + 4 * capacity].reshape(
+        (4, capacity))
+    return integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
+                            out_state, keep_trajectory, metric_params, metric_acc,
+                            branch_start, events, event_ids, counts, fail_time)
+
+
+@jit
+def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
+                     out_state, keep_trajectory, metric_params, metric_acc,
+                     branch_start, events, event_ids, counts, fail_time):
     """Integrate an assembled car exactly over ``n_out`` output points.
+
+    The one integrator, for every caller: from Python through
+    :func:`integrate` (flat buffers), inside numba (the sweep's kernel)
+    directly on the tables.
 
     Parameters
     ----------
@@ -238,7 +288,7 @@ def integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
         one interval without a switch (a guard against a future element
         whose force law is discontinuous; continuous ones never reach it).
     cache : RegimeCache
-        Regime cache from :func:`halfcar.core.regime.new_cache`, for this
+        Regime cache (:func:`halfcar.core.regime.cache_views`), for this
         assembly and its observers, ``dt`` and ``bracket_fraction``; filled
         as regimes are met and reusable across runs.
     out_state : ndarray, shape (n_out, 2 nq), C-contiguous

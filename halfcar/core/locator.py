@@ -8,12 +8,11 @@ against the fastest period of the regime, so ``g`` has at most one extremum
 in it: with opposite signs at the ends it crosses exactly once, and with the
 same sign a possible double crossing is caught by locating that extremum.
 
-The polynomial evaluations are inlined at numba level and every function has
-one exit (see ``bracketed_root``): numba then keeps no reference counts on
-the coefficient arrays, whose atomic updates cost as much as a Newton step.
-``bracketed_root`` itself is an ordinary call: inlined at numba level into
-its five call sites it cost 15 s of the first compile and measured no faster
-(``benchmarks/cold_start.py``).
+Every function has one exit (see ``bracketed_root``): numba then keeps no
+reference counts on the coefficient arrays across the calls, whose atomic
+updates cost as much as a Newton step. The small polynomial evaluations are
+inlined by LLVM; inlining them at numba level as well cost compile time and
+measured no faster (``benchmarks/cold_start.py``).
 """
 
 import numpy as np
@@ -23,7 +22,7 @@ from .jit import jit
 _MAX_ITERATIONS = 200
 
 
-@jit(inline="always")
+@jit
 def _chain_tops(c, order):
     """The top power ``top`` of the four chains in ``y = tau^4`` and their
     leading coefficients ``c[4 top + r]``; a chain without a coefficient at
@@ -37,7 +36,7 @@ def _chain_tops(c, order):
     return top, p0, p1, p2, p3
 
 
-@jit(inline="always")
+@jit
 def poly_value(c, order, tau):
     """``sum_j c[j] tau^j`` by four interleaved Horner chains in
     ``y = tau^4`` (``P_r(y) = sum_i c[4 i + r] y^i``, then
@@ -61,7 +60,7 @@ def poly_value(c, order, tau):
     return (p0 + tau * p1) + x2 * (p2 + tau * p3)
 
 
-@jit(inline="always")
+@jit
 def poly_value_slope(c, order, tau):
     """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``, by the four
     chains of :func:`poly_value` and their derivatives in ``y = tau^4``:

@@ -53,7 +53,7 @@ SYNC_HEIGHT, SYNC_TIME, RESIDUAL_RMS, EVENT_RMS, EVENT_PEAK, THIRD_PEAK = range(
 N_FINISHED = 6
 
 
-@jit(inline="always")
+@jit
 def set_params(params, front_input, rear_input, event_window, residual_window, level, band):
     """Fill ``params`` (shape (N_PARAMS,)) for a run whose road reaches the
     front at ``front_input`` and the rear at ``rear_input`` (s); the event
@@ -90,7 +90,7 @@ def reset_metric_acc(acc):
     acc[R_REF] = np.nan
 
 
-@jit(inline="always")
+@jit
 def _start_side(ref, level, band):
     """The side of the level the heave starts on (0 within the band)."""
     side = 0.0
@@ -101,7 +101,7 @@ def _start_side(ref, level, band):
     return side
 
 
-@jit(inline="always")
+@jit
 def references(acc, params, t, front, rear):
     """Record each axle's heave the first time the run reaches its input,
     and the side of the final level it starts on."""
@@ -113,7 +113,7 @@ def references(acc, params, t, front, rear):
         acc[R_SIDE] = _start_side(rear, params[LEVEL], params[BAND])
 
 
-@jit(inline="always")
+@jit
 def _lobe(count, last, side, value, kind, level, band):
     """One extremum into the lobe count: ``(count, last, side, counted)``.
 
@@ -182,7 +182,7 @@ def count_peak(acc, params, observer, time, value, kind):
     return third
 
 
-@jit(inline="always")
+@jit
 def complete(acc, params, t):
     """Whether every metric is final at ``t``: both third peaks (a fourth lobe
     begun at each axle), the event window and the residual window passed.
@@ -195,7 +195,7 @@ def complete(acc, params, t):
 NEVER, LATER, NEEDED = 0, 1, 2
 
 
-@jit(inline="always")
+@jit
 def observer_needed(acc, params, observer, t0, t1):
     """Whether a metrics run needs the extrema of ``observer`` over
     ``[t0, t1]`` (:data:`NEEDED`), will only later (:data:`LATER`) or never
@@ -220,7 +220,7 @@ def observer_needed(acc, params, observer, t0, t1):
     return need
 
 
-@jit(inline="always")
+@jit
 def interval_in_windows(acc, params, t0, t1):
     """Whether ``[t0, t1]`` touches the event window or the residual window."""
     t3f = acc[T3F]
@@ -235,7 +235,7 @@ def event_extremum(acc, params, time, value):
         acc[EV_PEAK] = max(acc[EV_PEAK], abs(value))
 
 
-@jit(inline="always")
+@jit
 def whole_interval(acc, params, t0, t1):
     """Whether ``[t0, t1]`` lies strictly inside each window it touches (no
     window end, no window start, within it): then its ``int d^2`` counts
@@ -249,7 +249,7 @@ def whole_interval(acc, params, t0, t1):
     return event_ok and residual_ok
 
 
-@jit(inline="always")
+@jit
 def add_whole(acc, params, t0, t1, integral):
     """Add ``integral = int d^2`` over ``[t0, t1]`` (a whole interval, see
     :func:`whole_interval`) to the windows it lies in."""
@@ -260,7 +260,7 @@ def add_whole(acc, params, t0, t1, integral):
         acc[RES_SUM] += integral
 
 
-@jit(inline="always")
+@jit
 def _square_integral(coef, order, top, square):
     """Coefficients of ``int_0^tau p(s)^2 ds / tau`` to power ``top`` into
     ``square`` (its ``k``-th entry multiplies ``tau^k``), ``p = sum coef[j]

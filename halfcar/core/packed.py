@@ -1,13 +1,15 @@
-"""The integrator's entry from Python: a few flat buffers, not forty arrays.
+"""The integrator's inputs as a few flat buffers, not forty arrays.
 
 Each array a numba kernel takes from Python costs the call a type check and
-an unboxing (about 0.1 us; a tuple of arrays more), and :func:`integrate`
-takes some forty, in its named tuples (:mod:`halfcar.core.tables`) with the
-twenty of the regime cache. From Python they
-travel instead in a few flat float64 and int64 buffers, and
-:func:`integrate_packed` cuts the views inside numba, where a view costs a
-reference count. Kernels called inside numba (the sweep) call
-:func:`integrate` itself.
+an unboxing (about 0.1 us; a tuple of arrays more), and the integrator
+reads some forty, in its named tuples (:mod:`halfcar.core.tables`) with the
+twenty of the regime cache. They travel instead in a few flat float64 and
+int64 buffers, and :func:`halfcar.core.integrator.integrate` cuts the views
+inside numba, where a view costs a reference count. :func:`pack_tables`
+writes the buffers (from Python through :func:`pack_inputs`) and
+:func:`unpack_inputs` cuts them: the layout is written here once, in these
+two. Kernels called inside numba (the sweep) call
+:func:`halfcar.core.integrator.integrate_tables` on the tables themselves.
 
 Buffer layouts (C-ordered arrays one after the other)::
 
@@ -20,54 +22,108 @@ Buffer layouts (C-ordered arrays one after the other)::
                      (no, N), offset (nq, nr), q0, qd0 (nq), road_y0,
                      road_slope0 (nr), sch_t, sch_height, sch_jump,
                      sch_slope (ns)
-    metric, float64: params (N_PARAMS), acc (ACC_SIZE)
     outputs:         float64 [fail_time, events (3, capacity)];
                      int64 [counts (3), branch_start (ne), event_ids (4, capacity)]
 
-(``N = 2 nq + 2 nr + 1``; shapes and units as in :func:`integrate`.)
+(``N = 2 nq + 2 nr + 1``; shapes and units as in
+:func:`halfcar.core.integrator.integrate_tables`.)
 """
 
 import numpy as np
 
 from .buffers import cut, cut2, cut3, cut4
-from .integrator import integrate
 from .jit import jit
-from .metrics import ACC_SIZE, N_PARAMS
-from .regime import cache_views
 from .tables import CarTables, RunTables
 
 #: Entries of the integer input header: the dimensions.
 INPUT_HEADER = 6
 _NQ, _NR, _NE, _NB, _NO, _NS = range(INPUT_HEADER)
+#: Where the number of elements is in the integer inputs.
+INPUT_NE = _NE
 #: Leading entries of the outputs before the event buffers.
 OUT_REAL_HEAD, OUT_INT_HEAD = 1, 3
 
+# The dtype of each field as the kernel takes it (one signature: every
+# array C-contiguous, of these types).
+_CAR_INT = ("n_branch", "nominal_branch")
+_CAR_BOOL = ("br_has_guard",)
+_RUN_INT = ("sch_axle",)
+
+
+def _kernel_arrays(tables, int_fields, bool_fields):
+    """The tables' arrays as C-contiguous float64 / int64 / bool arrays."""
+    kind = {name: np.int64 for name in int_fields}
+    kind.update({name: np.bool_ for name in bool_fields})
+    return type(tables)(*(np.ascontiguousarray(a, dtype=kind.get(name, np.float64))
+                          for name, a in zip(tables._fields, tables)))
+
 
 def pack_inputs(car, run):
-    """The float64 and int64 input buffers of :func:`integrate_packed` from a
+    """The float64 and int64 input buffers of
+    :func:`halfcar.core.integrator.integrate` from a
     :class:`~halfcar.core.tables.CarTables` and a
-    :class:`~halfcar.core.tables.RunTables` (plain numpy, called once per car
-    and road; the order is the one :func:`unpack_inputs` cuts)."""
+    :class:`~halfcar.core.tables.RunTables` (called once per car and road)."""
+    return pack_tables(_kernel_arrays(car, _CAR_INT, _CAR_BOOL),
+                       _kernel_arrays(run, _RUN_INT, ()))
+
+
+@jit
+def _put(buf, at, flat):
+    """``buf[at:at + len(flat)] = flat``; returns the next section's start."""
+    for i in range(flat.shape[0]):
+        buf[at + i] = flat[i]
+    return at + flat.shape[0]
+
+
+@jit
+def pack_tables(car, run):
+    """The buffers ``(real, ints)`` of a car's and a run's tables, in the
+    order :func:`unpack_inputs` cuts them (module docstring)."""
     (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, br_has_guard,
      br_guard_row, obs_row, obs_value_row, offset, nominal_branch) = car
     q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope = run
     nq, nr = offset.shape
     ne, nb = br_k.shape
-    header = np.array([nq, nr, ne, nb, obs_row.shape[0], sch_t.shape[0]],
-                      dtype=np.int64)
-    ints = np.concatenate([header, np.ravel(n_branch),
-                           np.ravel(br_has_guard).astype(np.int64),
-                           np.ravel(nominal_branch), np.ravel(sch_axle)]).astype(np.int64)
-    real = np.concatenate([np.ravel(a).astype(np.float64) for a in (
-        minv, elem_a, elem_b, br_k, br_c, br_f0, br_imp, br_guard_row, obs_row,
-        obs_value_row, offset, q0, qd0, road_y0, road_slope0, sch_t, sch_height,
-        sch_jump, sch_slope)])
+    ns = sch_t.shape[0]
+    ints = np.empty(INPUT_HEADER + 2 * ne + 2 * ne * nb + ns, dtype=np.int64)
+    ints[_NQ], ints[_NR], ints[_NE] = nq, nr, ne
+    ints[_NB], ints[_NO], ints[_NS] = nb, obs_row.shape[0], ns
+    at = _put(ints, INPUT_HEADER, n_branch)
+    flags = br_has_guard.ravel()
+    for i in range(flags.shape[0]):
+        ints[at + i] = 1 if flags[i] else 0
+    at += flags.shape[0]
+    at = _put(ints, at, nominal_branch)
+    _put(ints, at, sch_axle)
+    n_real = (minv.size + elem_a.size + elem_b.size + 3 * br_k.size + br_imp.size
+              + br_guard_row.size + obs_row.size + obs_value_row.size + offset.size
+              + 2 * nq + 2 * nr + 4 * ns)
+    real = np.empty(n_real)
+    at = _put(real, 0, minv.ravel())
+    at = _put(real, at, elem_a.ravel())
+    at = _put(real, at, elem_b.ravel())
+    at = _put(real, at, br_k.ravel())
+    at = _put(real, at, br_c.ravel())
+    at = _put(real, at, br_f0.ravel())
+    at = _put(real, at, br_imp.ravel())
+    at = _put(real, at, br_guard_row.ravel())
+    at = _put(real, at, obs_row.ravel())
+    at = _put(real, at, obs_value_row.ravel())
+    at = _put(real, at, offset.ravel())
+    at = _put(real, at, q0)
+    at = _put(real, at, qd0)
+    at = _put(real, at, road_y0)
+    at = _put(real, at, road_slope0)
+    at = _put(real, at, sch_t)
+    at = _put(real, at, sch_height)
+    at = _put(real, at, sch_jump)
+    _put(real, at, sch_slope)
     return real, ints
 
 
-@jit(inline="always")
+@jit
 def unpack_inputs(real, ints):
-    """The arrays of :func:`pack_inputs`, as views of its buffers (the
+    """The arrays of :func:`pack_tables`, as views of its buffers (the
     guard flags as a fresh bool array): ``(CarTables, RunTables)``."""
     nq, nr, ne = ints[_NQ], ints[_NR], ints[_NE]
     nb, no, ns = ints[_NB], ints[_NO], ints[_NS]
@@ -102,47 +158,3 @@ def unpack_inputs(real, ints):
                       br_guard_row, obs_row, obs_value_row, offset, nominal_branch),
             RunTables(q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump,
                       sch_slope))
-
-
-@jit
-def integrate_packed(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
-                     cache_real, cache_int, out_state, keep_trajectory, metric,
-                     out_real, out_int):
-    """:func:`integrate` on flat buffers (module docstring).
-
-    Parameters
-    ----------
-    real_in, int_in : ndarray
-        From :func:`pack_inputs`.
-    dt, n_out, bracket_fraction, max_cluster, out_state, keep_trajectory
-        As in :func:`integrate`.
-    cache_real, cache_int : ndarray
-        A regime cache (:func:`halfcar.core.regime.new_cache_buffers`).
-    metric : ndarray, shape (N_PARAMS + ACC_SIZE,)
-        Metric parameters and accumulator (written when on).
-    out_real, out_int : ndarray, shapes (OUT_REAL_HEAD + 3 capacity,),
-            (OUT_INT_HEAD + ne + 4 capacity,)
-        Written: ``fail_time`` then the float event buffer; ``counts``,
-        ``branch_start`` then the integer event buffer (rows as in
-        :func:`integrate`, each ``capacity`` long).
-
-    Returns
-    -------
-    int
-        Status code.
-    """
-    car, run = unpack_inputs(real_in, int_in)
-    cache = cache_views(cache_real, cache_int)
-    ne = car.elem_a.shape[0]
-    capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
-    fail_time = out_real[0:OUT_REAL_HEAD]
-    events = out_real[OUT_REAL_HEAD:OUT_REAL_HEAD + 3 * capacity].reshape((3, capacity))
-    counts = out_int[0:OUT_INT_HEAD]
-    branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne]
-    at = OUT_INT_HEAD + ne
-    event_ids = out_int[at:at + 4 * capacity].reshape((4, capacity))
-    params = metric[0:N_PARAMS]
-    acc = metric[N_PARAMS:N_PARAMS + ACC_SIZE]
-    return integrate(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
-                     out_state, keep_trajectory, params, acc, branch_start,
-                     events, event_ids, counts, fail_time)

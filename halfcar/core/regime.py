@@ -291,7 +291,7 @@ _N_REGIMES, _N_SLOTS, _N_MECH, _SIZE, _N_GUARDS, _N_OBSERVERS = range(CACHE_HEAD
 _ALIGN = 8
 
 
-@jit(inline="always")
+@jit
 def _pad(count):
     return section_length(count, _ALIGN)
 

@@ -45,7 +45,7 @@ def dot_scale_slot(rows, slot, g, z, n_cols):
     return acc, scale
 
 
-@jit(inline="always")
+@jit
 def row_dot(rows, r, z):
     """``rows[r] . z`` without a view of the row."""
     acc = 0.0

@@ -11,7 +11,7 @@ road schedule is built here per speed (rear delayed by l/v).
 import numpy as np
 from numba import prange
 
-from .integrator import integrate
+from .integrator import integrate_tables
 from .jit import jit
 from . import metrics as mt
 from .regime import new_cache
@@ -37,7 +37,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     minv : ndarray, shape (D, nq, nq)
         Per design: inverse mass matrix.
     elem_a, elem_b, n_branch, br_f0, br_has_guard, br_guard_row
-        Shared element tables (see :func:`halfcar.core.integrator.integrate`).
+        Shared element tables (see :func:`halfcar.core.integrator.integrate_tables`).
     obs_row, obs_value_row : ndarray, shape (D, no, N)
         Per design: the observers of a metrics run (:mod:`halfcar.core.metrics`),
         then those of its ride metrics (:mod:`halfcar.core.ride`).
@@ -142,7 +142,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # No output grid: two outputs, at 0 and at the end.
             run = RunTables(q0, qd0, init_h, init_r, sch_t[:ns], sch_axle[:ns],
                             sch_height[:ns], sch_jump[:ns], sch_rate[:ns])
-            code = integrate(
+            code = integrate_tables(
                 car, run, duration, 2, bracket_fraction, max_cluster, cache, no_trajectory,
                 False, params, macc, branch_start, events, event_ids, counts, fail_time)
             status[d, j] = code

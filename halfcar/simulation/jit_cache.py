@@ -9,10 +9,10 @@ answer is "not cached" (at worst a message too many).
 
 
 def _kernels(command):
-    from halfcar.core import outputs, packed, sweep
+    from halfcar.core import integrator, outputs, sweep
 
-    kernels = {"simulate": (packed.integrate_packed, outputs.reconstruct),
-               "sweep": (sweep.sweep_designs, packed.integrate_packed)}
+    kernels = {"simulate": (integrator.integrate, outputs.reconstruct),
+               "sweep": (sweep.sweep_designs, integrator.integrate)}
     return kernels[command]
 
 

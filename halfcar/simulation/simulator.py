@@ -11,7 +11,8 @@ from halfcar.simulation.kernel_settings import BRACKET_FRACTION, MAX_CLUSTER, MA
 from halfcar.core import status as st
 from halfcar.core import metrics as mt
 from halfcar.core.outputs import reconstruct
-from halfcar.core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs
+from halfcar.core.integrator import integrate
+from halfcar.core.packed import OUT_INT_HEAD, OUT_REAL_HEAD, pack_inputs
 from halfcar.core.regime import new_cache_buffers
 from halfcar.core.tables import N_EVENTS, N_EXTREMA
 from halfcar.base.errors import SimulationError
@@ -20,7 +21,8 @@ from halfcar.model.road import Road, schedule
 from halfcar.model.vehicle import Vehicle
 
 # simulate() keeps the whole trajectory: the in-kernel metrics stay off.
-_NO_METRICS = np.zeros(mt.N_PARAMS + mt.ACC_SIZE)
+_NO_METRICS = np.zeros(mt.N_PARAMS)
+_NO_ACC = np.zeros(mt.ACC_SIZE)
 
 _MESSAGES = {
     st.EVENT_CLUSTER: (
@@ -148,9 +150,9 @@ class Simulator:
         while True:
             out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
             out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
-            code = integrate_packed(real_in, int_in, dt, n_out, BRACKET_FRACTION,
-                                    MAX_CLUSTER, cache[0], cache[1], state, True,
-                                    _NO_METRICS, out_real, out_int)
+            code = integrate(real_in, int_in, dt, n_out, BRACKET_FRACTION, MAX_CLUSTER,
+                             cache[0], cache[1], state, True, _NO_METRICS, _NO_ACC,
+                             out_real, out_int)
             if code == st.OK:
                 break
             if code not in (st.EVENT_BUFFER_FULL, st.EXTREMA_BUFFER_FULL):
@@ -190,17 +192,16 @@ class Simulator:
         real_in, int_in, ne, _, n_state = self.inputs(road, speed, duration, metrics=True)
         cache = self.regime_cache("metrics")
         wheelbase = self.vehicle.wheelbase
-        metric = np.empty(mt.N_PARAMS + mt.ACC_SIZE)
-        params, acc = metric[:mt.N_PARAMS], metric[mt.N_PARAMS:]
+        params, acc = np.empty(mt.N_PARAMS), np.empty(mt.ACC_SIZE)
         mt.set_params(params, road.start / speed, (road.start + wheelbase) / speed,
                       event_window, residual_window, road.final_height, band)
         mt.reset_metric_acc(acc)
         capacity = 64  # rings: a metrics run keeps only the newest events
         out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
         out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
-        code = integrate_packed(real_in, int_in, duration, 2, BRACKET_FRACTION, MAX_CLUSTER,
-                                cache[0], cache[1], np.empty((0, n_state)), False, metric,
-                                out_real, out_int)
+        code = integrate(real_in, int_in, duration, 2, BRACKET_FRACTION, MAX_CLUSTER,
+                         cache[0], cache[1], np.empty((0, n_state)), False, params, acc,
+                         out_real, out_int)
         if code != st.OK:
             _raise(code, out_real, "metrics")
         return params.copy(), acc.copy()

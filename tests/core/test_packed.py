@@ -1,19 +1,16 @@
-"""The flat-buffer entry of the integrator and the regime cache's buffers.
+"""The integrator's flat input buffers and the regime cache's buffers.
 
 Oracles: the arrays packed (a round trip must return them exactly), the
-integrator called on the separate arrays (the packed entry must give the
-same bits), and the cache's documented shapes and initial values.
+documented layout built with numpy from the arrays themselves, and the
+cache's documented shapes and initial values.
 """
 
 import numpy as np
 
 import halfcar as hc
 from halfcar.simulation.simulator import Simulator
-from halfcar.core.integrator import integrate
 from halfcar.core.tables import CarTables, RunTables
-from halfcar.core.metrics import ACC_SIZE, N_PARAMS
-from halfcar.core.packed import (OUT_INT_HEAD, OUT_REAL_HEAD, integrate_packed, pack_inputs,
-                                 unpack_inputs)
+from halfcar.core.packed import pack_inputs, unpack_inputs
 from halfcar.core.regime import (COLS_GUARD0, MAX_BRACKET_STEPS, MAX_ORDER, cache_views,
                                  new_cache_buffers)
 
@@ -80,41 +77,37 @@ def test_cache_buffers_shapes_initial_values_and_disjoint_sections():
         assert np.all(v == i + 1), i
 
 
-def test_packed_entry_gives_the_bits_of_the_separate_arrays():
-    vehicle, road = _car(), hc.Step(0.05)
-    asm, sched, arrays = _inputs(vehicle, road)
-    dt, n_out, capacity = 1e-3, 2001, 400
-    ne = len(asm.element_names)
-    n_obs = len(asm.observer_names)
+def test_buffers_follow_the_documented_layout():
+    # The oracle: the layout of halfcar.core.packed's docstring, built with
+    # numpy from the arrays themselves (header, then each array C-ordered).
+    for vehicle in (_car(), _car(wheels=True)):
+        asm, sched, arrays = _inputs(vehicle, hc.Bump(0.05, 0.4, at=1.0))
+        (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, has_guard, guard_row,
+         obs_row, obs_value_row, offset, nominal, q0, qd0, y0, s0, sch_t, sch_axle,
+         sch_height, sch_jump, sch_slope) = arrays
+        real, ints = pack_inputs(*_named(arrays))
+        nq, nr = offset.shape
+        ne, nb = br_k.shape
+        header = [nq, nr, ne, nb, obs_row.shape[0], sch_t.shape[0]]
+        expected_ints = np.concatenate([header, n_branch, np.ravel(has_guard).astype(int),
+                                        nominal, sch_axle]).astype(np.int64)
+        expected_real = np.concatenate([np.ravel(a) for a in (
+            minv, elem_a, elem_b, br_k, br_c, br_f0, br_imp, guard_row, obs_row,
+            obs_value_row, offset, q0, qd0, y0, s0, sch_t, sch_height, sch_jump,
+            sch_slope)])
+        assert ints.dtype == np.int64 and real.dtype == np.float64
+        np.testing.assert_array_equal(ints, expected_ints)
+        np.testing.assert_array_equal(real, expected_real)
 
-    def cache():
-        return new_cache_buffers(asm.n_branch, asm.n_coordinates, asm.offset.shape[1],
-                                 2 * ne + n_obs, n_obs, 32)
 
-    state_a = np.empty((n_out, 2 * asm.n_coordinates))
-    out_real = np.empty(OUT_REAL_HEAD + 3 * capacity)
-    out_int = np.empty(OUT_INT_HEAD + ne + 4 * capacity, dtype=np.int64)
-    real, ints = cache()
-    code_a = integrate_packed(*pack_inputs(*_named(arrays)), dt, n_out, 1 / 16, 64, real, ints,
-                              state_a, True, np.zeros(N_PARAMS + ACC_SIZE), out_real, out_int)
-
-    state_b = np.empty_like(state_a)
-    events, event_ids = np.empty((3, capacity)), np.empty((4, capacity), dtype=np.int64)
-    counts, fail_time = np.zeros(3, dtype=np.int64), np.zeros(1)
-    branch_start = np.empty(ne, dtype=np.int64)
-    real, ints = cache()
-    code_b = integrate(*_named(arrays), dt, n_out, 1 / 16, 64, cache_views(real, ints),
-                       state_b, True,
-                       np.zeros(N_PARAMS), np.zeros(ACC_SIZE), branch_start, events,
-                       event_ids, counts, fail_time)
-    assert code_a == code_b == 0
-    np.testing.assert_array_equal(state_a, state_b)
-    n_ev, n_ex = counts[0], counts[1]
-    assert out_int[0] == n_ev > 0 and out_int[1] == n_ex > 0
-    np.testing.assert_array_equal(out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne], branch_start)
-    flat_events = out_real[OUT_REAL_HEAD:].reshape(3, capacity)
-    flat_ids = out_int[OUT_INT_HEAD + ne:].reshape(4, capacity)
-    np.testing.assert_array_equal(flat_events[0, :n_ev], events[0, :n_ev])
-    np.testing.assert_array_equal(flat_events[1:, :n_ex], events[1:, :n_ex])
-    np.testing.assert_array_equal(flat_ids[:2, :n_ev], event_ids[:2, :n_ev])
-    np.testing.assert_array_equal(flat_ids[2:, :n_ex], event_ids[2:, :n_ex])
+def test_pack_accepts_any_layout_and_dtype():
+    # Fortran-ordered, int32 and float32-representable inputs pack to the
+    # same buffers as the assembly's own arrays (one kernel signature).
+    _, _, arrays = _inputs(_car(), hc.Step(0.05))
+    car, run = _named(arrays)
+    odd_car = car._replace(minv=np.asfortranarray(car.minv),
+                           n_branch=car.n_branch.astype(np.int32),
+                           br_guard_row=np.asfortranarray(car.br_guard_row))
+    odd_run = run._replace(sch_axle=run.sch_axle.astype(np.int32))
+    for a, b in zip(pack_inputs(car, run), pack_inputs(odd_car, odd_run)):
+        np.testing.assert_array_equal(a, b)
