@@ -1,10 +1,12 @@
 """Sweeps over speed x stiffness ratio (x one more parameter), metrics only.
 
-Every design runs in the parallel kernel :func:`halfcar.core.sweep.sweep_designs`
-with in-kernel flat-ride metrics (docs/metrics.md §3) and no trajectory: memory
+Every design runs in the kernel :func:`halfcar.core.sweep.sweep_designs`, blocks
+of designs on parallel threads (one per numba thread), with in-kernel flat-ride
+metrics (docs/metrics.md §3) and no trajectory: memory
 grows with the grid, not with the duration.
 """
 
+import concurrent.futures
 import dataclasses
 import math
 import sys
@@ -76,7 +78,8 @@ def design(vehicle, ratio, third=None, value=None, keep_damping_ratio=True):
 
 def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
                 residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND, progress=False):
-    """Metrics of each car at each of its speeds (the parallel kernel).
+    """Metrics of each car at each of its speeds (the sweep kernel, blocks of
+    designs on parallel threads).
 
     Parameters
     ----------
@@ -112,7 +115,7 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
 
 def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_window,
                   residual_window, band, progress=False, ride_params=None, n_ride_acc=0):
-    """Run assembled designs in the parallel kernel (:func:`run_designs`'s engine).
+    """Run assembled designs in the sweep kernel (:func:`run_designs`'s engine).
 
     Parameters
     ----------
@@ -186,7 +189,8 @@ def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_wind
 
 def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
                residual_window, band, ride_params, out, ride, status, flags):
-    """Run designs of one element structure in chunks; yields each chunk's range."""
+    """Run designs of one element structure in blocks on parallel threads;
+    yields each finished block's range (in the order they finish)."""
     a0 = asms[0]
     h = road.reference_height
     stack = lambda name: np.ascontiguousarray(np.stack([getattr(a, name) for a in asms]))
@@ -194,26 +198,45 @@ def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
     obs_value_row = np.ascontiguousarray(np.stack([o[1] for o in observers]))
     keys, left, right, slope, _ = profile_breakpoints(*road.points())
     tables = {name: stack(name) for name in ("minv", "br_k", "br_c", "br_imp", "offset")}
-    chunk = 64
-    for lo in range(0, len(asms), chunk):
-        hi = min(lo + chunk, len(asms))
-        # Designs differ in cost (a stiffer rear switches more often): the
-        # threads take them one at a time, not in two fixed halves.
-        previous = numba.set_parallel_chunksize(1)
+    speeds = np.ascontiguousarray(speeds)
+
+    def run_block(lo, hi):
+        kernel.sweep_designs(
+            tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
+            tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
+            tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, obs_row[lo:hi],
+            obs_value_row[lo:hi], tables["offset"][lo:hi], a0.nominal_branch,
+            wheelbase[lo:hi], speeds[lo:hi],
+            keys, left, right, slope, road.start, h if h != 0.0 else 1.0,
+            road.final_height, band, duration,
+            BRACKET_FRACTION, MAX_CLUSTER, event_window, residual_window, MAX_SLOTS,
+            ride_params, out[lo:hi], ride[lo:hi], flags[lo:hi], status[lo:hi])
+        return lo, hi
+
+    n = len(asms)
+    # numba's thread count (NUMBA_NUM_THREADS, numba.set_num_threads: one in
+    # a Dask task) is the number of threads.
+    n_threads = min(numba.get_num_threads(), n)
+    # Designs differ in cost (a stiffer rear switches more often): the
+    # threads take small blocks as they finish, not fixed shares. A block
+    # call costs some 20 us; a design's runs cost 50 us each.
+    block = max(1, min(64, n // (8 * n_threads), 4096 // speeds.shape[1]))
+    ranges = [(lo, min(lo + block, n)) for lo in range(0, n, block)]
+    if n_threads <= 1:
+        for lo, hi in ranges:
+            yield run_block(lo, hi)
+        return
+    with concurrent.futures.ThreadPoolExecutor(n_threads, "halfcar-sweep") as pool:
+        futures = [pool.submit(run_block, lo, hi) for lo, hi in ranges]
         try:
-            kernel.sweep_designs(
-                tables["minv"][lo:hi], a0.elem_a, a0.elem_b, a0.n_branch,
-                tables["br_k"][lo:hi], tables["br_c"][lo:hi], a0.br_f0,
-                tables["br_imp"][lo:hi], a0.br_has_guard, a0.br_guard_row, obs_row[lo:hi],
-                obs_value_row[lo:hi], tables["offset"][lo:hi], a0.nominal_branch,
-                wheelbase[lo:hi], np.ascontiguousarray(speeds[lo:hi]),
-                keys, left, right, slope, road.start, h if h != 0.0 else 1.0,
-                road.final_height, band, duration,
-                BRACKET_FRACTION, MAX_CLUSTER, event_window, residual_window, MAX_SLOTS,
-                ride_params, out[lo:hi], ride[lo:hi], flags[lo:hi], status[lo:hi])
+            for future in concurrent.futures.as_completed(futures):
+                yield future.result()
         finally:
-            numba.set_parallel_chunksize(previous)
-        yield lo, hi
+            # Interrupted (Ctrl-C, an error, the caller stops): the blocks
+            # not started are dropped; the running ones finish (a kernel
+            # cannot be stopped) within a block's time.
+            for future in futures:
+                future.cancel()
 
 
 @dataclass(frozen=True, eq=False)

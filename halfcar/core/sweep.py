@@ -1,7 +1,12 @@
-"""Parallel sweep driver: many designs x many speeds, metrics only.
+"""Sweep driver: many designs x many speeds, metrics only.
 
-Each design (one car) runs every one of its speeds on one thread, sharing the
-design's regime cache across speeds. A metrics run keeps no trajectory and
+Each design (one car) runs every one of its speeds in turn, sharing the
+design's regime cache across speeds. The kernel runs a block of designs
+without the GIL; the caller (:mod:`halfcar.analysis.sweep`) runs blocks on
+as many Python threads as numba's thread count. Not numba's ``prange``: its
+parallel lowering compiled the kernel, with the integrator inlined, in
+28 s against 7 s for this serial one, and the blocks balance the load as
+well (a design's cost varies with its switches). A metrics run keeps no trajectory and
 needs no output grid: the metrics come from the exact series of each
 interval (:mod:`halfcar.core.metrics`), so memory grows with the grid of
 designs, not with the duration, and nothing depends on an output step. The
@@ -9,7 +14,6 @@ road schedule is built here per speed (rear delayed by l/v).
 """
 
 import numpy as np
-from numba import prange
 
 from .integrator import integrate_tables
 from .jit import jit
@@ -23,7 +27,7 @@ N_METRICS = mt.N_FINISHED
 _EVENT_RING = 256
 
 
-@jit(parallel=True)
+@jit(nogil=True)
 def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                   br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
                   nominal_branch, wheelbase, speeds, keys, left, right, slope,
@@ -91,8 +95,8 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     ne = elem_a.shape[0]
     n_obs = obs_row.shape[1]
     p = keys.shape[0]
-    for d in prange(n_designs):
-        # Thread-local copies: views of shared arrays would make both threads
+    for d in range(n_designs):
+        # Thread-local copies: views of shared arrays would make the threads
         # update the same reference counts (one cache line between cores).
         t_minv, t_br_k, t_br_c = minv[d].copy(), br_k[d].copy(), br_c[d].copy()
         t_br_imp, t_offset = br_imp[d].copy(), offset[d].copy()

@@ -45,6 +45,32 @@ def test_metrics_do_not_depend_on_duration():
         np.testing.assert_array_equal(short.metrics[key], long.metrics[key])
 
 
+def test_threads_and_blocks_do_not_change_a_bit():
+    # Blocks of designs run on parallel threads in the order they come
+    # free; every design has its own regime cache, so one thread, two
+    # threads and the blocks' order give the same bits. The grid is large
+    # enough for many blocks per thread (the block is at most n / (8 threads)).
+    import numba
+
+    car = corner_car()
+    road = hc.Bump(0.05, 0.5, at=0.5)
+    speeds = np.linspace(15.0, 100.0, 5) / 3.6
+    ratios = np.linspace(0.8, 2.0, 40)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = sweep(car, road, speeds, ratios, duration=4.0)
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two = sweep(car, road, speeds, ratios, duration=4.0)
+    finally:
+        numba.set_num_threads(before)
+    for key in one.metrics:
+        np.testing.assert_array_equal(one.metrics[key], two.metrics[key], err_msg=key)
+    np.testing.assert_array_equal(one.status, two.status)
+    np.testing.assert_array_equal(one.flags, two.flags)
+    assert np.isfinite(one.metrics["residual_pitch_rms"]).all()
+
+
 def test_third_axis_dynamic_index():
     car = corner_car()
     plain = sweep(car, hc.Step(0.05), SPEEDS, RATIOS, duration=6.0)
