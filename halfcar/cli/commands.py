@@ -56,7 +56,7 @@ def _say_if_compiling(kernels):
     from halfcar.simulation.jit_cache import is_cached
 
     if not is_cached(kernels):
-        print("halfcar: compiling the numba kernels (once, a minute or two; they are cached "
+        print("halfcar: compiling the numba kernels (once, about a minute; they are cached "
               "for later runs) ...", file=sys.stderr, flush=True)
 
 

@@ -46,7 +46,7 @@ def _warm(design):
     from halfcar.simulation.jit_cache import is_cached
 
     if not (is_cached("simulate") and is_cached("sweep")):
-        print("halfcar: compiling the numba kernels (once, a minute or two; they are cached "
+        print("halfcar: compiling the numba kernels (once, about a minute; they are cached "
               "for later runs) ...", file=sys.stderr, flush=True)
     return warm(design)
 
