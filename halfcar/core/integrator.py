@@ -22,6 +22,7 @@ through the element tables built by :mod:`halfcar.simulation.assembly`.
 
 import numpy as np
 
+from .buffers import cut2, view_as
 from .jit import jit
 from .jumps import jump_damping
 from .locator import first_crossing, poly_value, poly_value_slope, second_crossing
@@ -210,11 +211,10 @@ def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
     ne = int_in[INPUT_NE]
     capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
     fail_time = out_real[0:OUT_REAL_HEAD]
-    events = out_real[OUT_REAL_HEAD:OUT_REAL_HEAD + 3 * capacity].reshape((3, capacity))
+    events, at = cut2(out_real, OUT_REAL_HEAD, 3, capacity, 1)
     counts = out_int[0:OUT_INT_HEAD]
     branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne]
-    event_ids = out_int[OUT_INT_HEAD + ne:OUT_INT_HEAD + ne + 4 * capacity].reshape(
-        (4, capacity))
+    event_ids, at = cut2(out_int, OUT_INT_HEAD + ne, 4, capacity, 1)
     return integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                             out_state, keep_trajectory, metric_params, metric_acc,
                             branch_start, events, event_ids, counts, fail_time)
@@ -394,7 +394,7 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     branch = branch0.copy()
 
     ring = not keep_trajectory
-    flat_out = out_state.reshape(out_state.size)
+    flat_out = view_as(out_state, (out_state.size,))
     metrics_on = metric_params[mt.ON] > 0.0
     # Ride metrics (halfcar.core.ride) ride on a metrics run, to its end.
     ride_on = metrics_on and rd.is_on(metric_params)
@@ -413,8 +413,8 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     # Relative coordinates z~ = T z; rows of affine functions as r T^-1.
     n_rows = br_guard_row.shape[0] * br_guard_row.shape[1] * 2
     guard_rows = np.zeros(br_guard_row.shape)
-    _relative_rows(br_guard_row.reshape((n_rows, size)), offset, nq, nr,
-                   guard_rows.reshape((n_rows, size)))
+    _relative_rows(view_as(br_guard_row, (n_rows, size)), offset, nq, nr,
+                   view_as(guard_rows, (n_rows, size)))
     rate_rows = np.zeros(obs_row.shape)
     value_rows = np.zeros(obs_value_row.shape)
     _relative_rows(obs_row, offset, nq, nr, rate_rows)

@@ -31,7 +31,7 @@ Buffer layouts (C-ordered arrays one after the other)::
 
 import numpy as np
 
-from .buffers import cut, cut2, cut3, cut4
+from .buffers import cut, cut2, cut3, cut4, view_as
 from .jit import jit
 from .tables import CarTables, RunTables
 
@@ -89,7 +89,7 @@ def pack_tables(car, run):
     ints[_NQ], ints[_NR], ints[_NE] = nq, nr, ne
     ints[_NB], ints[_NO], ints[_NS] = nb, obs_row.shape[0], ns
     at = _put(ints, INPUT_HEADER, n_branch)
-    flags = br_has_guard.ravel()
+    flags = view_as(br_has_guard, (br_has_guard.size,))
     for i in range(flags.shape[0]):
         ints[at + i] = 1 if flags[i] else 0
     at += flags.shape[0]
@@ -99,17 +99,17 @@ def pack_tables(car, run):
               + br_guard_row.size + obs_row.size + obs_value_row.size + offset.size
               + 2 * nq + 2 * nr + 4 * ns)
     real = np.empty(n_real)
-    at = _put(real, 0, minv.ravel())
-    at = _put(real, at, elem_a.ravel())
-    at = _put(real, at, elem_b.ravel())
-    at = _put(real, at, br_k.ravel())
-    at = _put(real, at, br_c.ravel())
-    at = _put(real, at, br_f0.ravel())
-    at = _put(real, at, br_imp.ravel())
-    at = _put(real, at, br_guard_row.ravel())
-    at = _put(real, at, obs_row.ravel())
-    at = _put(real, at, obs_value_row.ravel())
-    at = _put(real, at, offset.ravel())
+    at = _put(real, 0, view_as(minv, (minv.size,)))
+    at = _put(real, at, view_as(elem_a, (elem_a.size,)))
+    at = _put(real, at, view_as(elem_b, (elem_b.size,)))
+    at = _put(real, at, view_as(br_k, (br_k.size,)))
+    at = _put(real, at, view_as(br_c, (br_c.size,)))
+    at = _put(real, at, view_as(br_f0, (br_f0.size,)))
+    at = _put(real, at, view_as(br_imp, (br_imp.size,)))
+    at = _put(real, at, view_as(br_guard_row, (br_guard_row.size,)))
+    at = _put(real, at, view_as(obs_row, (obs_row.size,)))
+    at = _put(real, at, view_as(obs_value_row, (obs_value_row.size,)))
+    at = _put(real, at, view_as(offset, (offset.size,)))
     at = _put(real, at, q0)
     at = _put(real, at, qd0)
     at = _put(real, at, road_y0)

@@ -128,6 +128,15 @@ def spectral_radius(generator, n):
 
 
 @jit
+def _store_rows(dest, slot, phi):
+    """``dest[slot] = phi[:rows]`` (the mechanical rows of a map), in loops:
+    a slice assignment would compile numba's shape-mismatch message."""
+    for i in range(dest.shape[1]):
+        for j in range(dest.shape[2]):
+            dest[slot, i, j] = phi[i, j]
+
+
+@jit
 def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
               br_has_guard, br_guard_row, obs_row, obs_value_row,
               dt, bracket_fraction, gram_observer, cache):
@@ -187,20 +196,21 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
     slot_order[slot, ORDER_SHORT] = order if mb == 0 else series_order(rho * dt)
     if mb > 0:
         phi = expm(z_mat * dt)
-        slot_phi_dt[slot, :, :] = phi[:n, :]
+        _store_rows(slot_phi_dt, slot, phi)
         # The outputs inside a bracket; its end comes from the bracket map.
         step_powers(phi, n, mb - 1, slot_steps[slot])
         slot_cols[slot, COLS_STEPS] = used_columns(slot_steps[slot].T, n * (mb - 1))
         phi = expm(z_mat * (mb * dt))
-        slot_phi_br[slot, :, :] = phi[:n, :]
+        _store_rows(slot_phi_br, slot, phi)
         slot_cols[slot, COLS_MAPS] = max(used_columns(slot_phi_dt[slot], n),
                                          used_columns(slot_phi_br[slot], n))
     elif h_max < np.inf:
         # No grid inside a sub-step: the map over a whole one.
         phi = expm(z_mat * h_max)
-        slot_phi_br[slot, :, :] = phi[:n, :]
+        _store_rows(slot_phi_br, slot, phi)
         slot_cols[slot, COLS_MAPS] = used_columns(slot_phi_br[slot], n)
     # Active guards: the branch boundaries of every element, then observers.
+    size = z_mat.shape[0]
     g = 0
     for e in range(ne):
         b = branch[e]
@@ -208,15 +218,16 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
             if br_has_guard[e, b, side]:
                 slot_gelem[slot, g] = e
                 slot_gtarget[slot, g] = b - 1 if side == 0 else b + 1
-                slot_grow[slot, g, :] = br_guard_row[e, b, side, :]
+                for c in range(size):
+                    slot_grow[slot, g, c] = br_guard_row[e, b, side, c]
                 g += 1
     for o in range(n_obs):
         slot_gelem[slot, g] = -1 - o
         slot_gtarget[slot, g] = -1
-        slot_grow[slot, g, :] = obs_row[o, :]
+        for c in range(size):
+            slot_grow[slot, g, c] = obs_row[o, c]
         g += 1
     slot_ng[slot] = g
-    size = z_mat.shape[0]
     for i in range(g):
         for col in range(size):
             acc = 0.0

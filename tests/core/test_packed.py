@@ -6,6 +6,7 @@ cache's documented shapes and initial values.
 """
 
 import numpy as np
+import pytest
 
 import halfcar as hc
 from halfcar.simulation.simulator import Simulator
@@ -111,3 +112,16 @@ def test_pack_accepts_any_layout_and_dtype():
     odd_run = run._replace(sch_axle=run.sch_axle.astype(np.int32))
     for a, b in zip(pack_inputs(car, run), pack_inputs(odd_car, odd_run)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_sections_are_views_and_a_short_buffer_is_refused():
+    from halfcar.core.buffers import cut2, cut3
+
+    buf = np.arange(14.0)
+    view, after = cut2(buf, 2, 3, 4, 1)
+    assert after == 14 and view.shape == (3, 4) and view.flags.c_contiguous
+    np.testing.assert_array_equal(view, np.arange(2.0, 14.0).reshape(3, 4))
+    view[1, 2] = -1.0  # a view: written through to the buffer
+    assert buf[2 + 1 * 4 + 2] == -1.0
+    with pytest.raises(ValueError, match="shorter"):
+        cut3(buf, 2, 2, 2, 4, 1)  # 16 entries asked of 12
