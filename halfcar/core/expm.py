@@ -131,36 +131,30 @@ def _pade_low(a, b):
 
 
 @jit
+def _pade13_half(a2, a4, a6, b, top):
+    """``A6 (b[top] A6 + b[top-2] A4 + b[top-4] A2) + b[top-6] A6 + b[top-8] A4
+    + b[top-10] A2 + b[top-12] I``: ``U / A`` for ``top = 13``, ``V`` for 12."""
+    n = a2.shape[0]
+    inner = np.zeros((n, n))
+    _add_scaled(inner, b[top], a6)
+    _add_scaled(inner, b[top - 2], a4)
+    _add_scaled(inner, b[top - 4], a2)
+    out = _product(a6, inner)
+    _add_scaled(out, b[top - 6], a6)
+    _add_scaled(out, b[top - 8], a4)
+    _add_scaled(out, b[top - 10], a2)
+    for i in range(n):
+        out[i, i] += b[top - 12]
+    return out
+
+
+@jit
 def _pade13(a, b):
     """``U`` and ``V`` of the degree-13 Padé approximant, in 6 products."""
-    n = a.shape[0]
     a2 = _product(a, a)
     a4 = _product(a2, a2)
     a6 = _product(a4, a2)
-    # U = A (A6 (b13 A6 + b11 A4 + b9 A2) + b7 A6 + b5 A4 + b3 A2 + b1 I)
-    inner = np.zeros((n, n))
-    _add_scaled(inner, b[13], a6)
-    _add_scaled(inner, b[11], a4)
-    _add_scaled(inner, b[9], a2)
-    outer = _product(a6, inner)
-    _add_scaled(outer, b[7], a6)
-    _add_scaled(outer, b[5], a4)
-    _add_scaled(outer, b[3], a2)
-    for i in range(n):
-        outer[i, i] += b[1]
-    u = _product(a, outer)
-    # V = A6 (b12 A6 + b10 A4 + b8 A2) + b6 A6 + b4 A4 + b2 A2 + b0 I
-    inner[:, :] = 0.0
-    _add_scaled(inner, b[12], a6)
-    _add_scaled(inner, b[10], a4)
-    _add_scaled(inner, b[8], a2)
-    v = _product(a6, inner)
-    _add_scaled(v, b[6], a6)
-    _add_scaled(v, b[4], a4)
-    _add_scaled(v, b[2], a2)
-    for i in range(n):
-        v[i, i] += b[0]
-    return u, v
+    return _product(a, _pade13_half(a2, a4, a6, b, 13)), _pade13_half(a2, a4, a6, b, 12)
 
 
 @jit
