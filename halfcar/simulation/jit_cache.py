@@ -11,8 +11,10 @@ answer is "not cached" (at worst a message too many).
 def _kernels(command):
     from halfcar.core import integrator, outputs, sweep
 
+    # The kernels a command calls from Python; each one's cache entry holds
+    # the kernels it calls in turn. A sweep never calls the Python entry.
     kernels = {"simulate": (integrator.integrate, outputs.reconstruct),
-               "sweep": (sweep.sweep_designs, integrator.integrate)}
+               "sweep": (sweep.sweep_designs,)}
     return kernels[command]
 
 
