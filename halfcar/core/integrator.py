@@ -39,7 +39,7 @@ from . import status as st
 from .tables import N_EVENTS, N_EXTREMA, N_WRITTEN, NO_REGIME, NO_SLOT
 
 
-@jit
+@jit(always_inline=True)
 def _shift_road(z, offset, nq, nr, sign):
     """Coordinates relative to the road in place: ``q - E y, q' - E y'``
     (``sign = -1``, ``z~ = T z``) or back to absolute (``sign = +1``)."""
@@ -71,7 +71,7 @@ def _relative_rows(rows, offset, nq, nr, out):
             out[m, 2 * nq + nr + j] += b
 
 
-@jit
+@jit(always_inline=True)
 def _road_state(t, seg_t, seg_y, seg_s, z, nq, nr):
     """Exact road heights and rates at ``t`` from the current road segments."""
     for i in range(nr):
@@ -79,7 +79,7 @@ def _road_state(t, seg_t, seg_y, seg_s, z, nq, nr):
         z[2 * nq + nr + i] = seg_s[i]
 
 
-@jit
+@jit(always_inline=True)
 def _apply_map(maps, slot, z, out, n, n_cols):
     """``out[:n] = phi z`` with ``phi = maps[slot]``, the rest of ``z``
     carried (road set separately); ``phi`` is zero beyond column ``n_cols``."""
@@ -93,7 +93,7 @@ def _apply_map(maps, slot, z, out, n, n_cols):
         out[i] = z[i]
 
 
-@jit
+@jit(always_inline=True)
 def _record_events(t, branch, old_branch, events, event_ids, n_ev, ring):
     """Append the branch changes at ``t``; returns the new count, -1 if full
     (a ring never is: it overwrites the oldest)."""
@@ -134,7 +134,7 @@ _POOLED = 4    # a map of the run's interval pool (a length seen before in this 
 _POOL, _SEEN = 32, 32
 
 
-@jit
+@jit(always_inline=True)
 def _series_map(rows, slot, row0, tau, order, n_mech, n_cols, out, p):
     """``out[p, :n_mech, :n_cols] = exp(Z tau)`` (mechanical rows) from the
     series rows of :func:`halfcar.core.series.propagate_series`: entry
@@ -149,7 +149,7 @@ def _series_map(rows, slot, row0, tau, order, n_mech, n_cols, out, p):
 
 
 
-@jit
+@jit(always_inline=True)
 def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
     """How to cross the next interval from ``t`` (the next output is ``k``):
     ``(mode, t_end, m_steps)``. On the grid, a bracket of as many output

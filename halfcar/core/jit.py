@@ -24,17 +24,32 @@ _OPTIONS = dict(nopython=True, fastmath=False, error_model="numpy")
 
 class Kernel(CPUDispatcher):
     """numba's CPU dispatcher, compiling a kernel called from a kernel for
-    the plain (non-literal) types of its arguments."""
+    the plain (non-literal) types of its arguments; a small one (``always_inline``)
+    marked for LLVM to inline into its callers."""
+
+    always_inline = False
 
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)
         kws = {name: types.unliteral(a) for name, a in kws.items()}
         return super().get_call_template(args, kws)
 
+    def add_overload(self, cres):
+        if self.always_inline:
+            # The module callers link (and the cache stores): the mark goes
+            # with the code, from a fresh compile and from the cache alike.
+            shared = cres.library._get_module_for_linking()
+            fn = shared.get_function(cres.fndesc.llvm_func_name)
+            if not any(b"alwaysinline" in a for a in fn.attributes):
+                fn.add_function_attribute("alwaysinline")
+        super().add_overload(cres)
+
 
 def _compile(func, options):
     cache = options.pop("cache", True)
+    always_inline = options.pop("always_inline", False)
     kernel = Kernel(py_func=func, locals={}, targetoptions=options)
+    kernel.always_inline = always_inline
     if cache:
         kernel.enable_caching()
     return kernel

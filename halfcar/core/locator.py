@@ -22,7 +22,7 @@ from .jit import jit
 _MAX_ITERATIONS = 200
 
 
-@jit
+@jit(always_inline=True)
 def _chain_tops(c, order):
     """The top power ``top`` of the four chains in ``y = tau^4`` and their
     leading coefficients ``c[4 top + r]``; a chain without a coefficient at
@@ -36,7 +36,7 @@ def _chain_tops(c, order):
     return top, p0, p1, p2, p3
 
 
-@jit
+@jit(always_inline=True)
 def poly_value(c, order, tau):
     """``sum_j c[j] tau^j`` by four interleaved Horner chains in
     ``y = tau^4`` (``P_r(y) = sum_i c[4 i + r] y^i``, then
@@ -60,7 +60,7 @@ def poly_value(c, order, tau):
     return (p0 + tau * p1) + x2 * (p2 + tau * p3)
 
 
-@jit
+@jit(always_inline=True)
 def poly_value_slope(c, order, tau):
     """Value and derivative of ``sum_j c[j] tau^j`` at ``tau``, by the four
     chains of :func:`poly_value` and their derivatives in ``y = tau^4``:
@@ -107,19 +107,23 @@ def bracketed_root(c, order, lo, hi, f_lo, f_hi):
     # One exit, while loops with flags: an early return (or a ``break``)
     # leaves numba reference-count updates on ``c`` that it cannot prune,
     # two atomic operations per call.
-    if f_hi == 0.0:
-        return hi
     hi_positive = f_hi > 0.0
-    # Start from the secant point: Newton then converges in a few steps.
-    x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
-    if not lo < x < hi:
-        x = 0.5 * (lo + hi)
+    root = np.nan
+    x = hi
+    f = 0.0
+    df = 0.0
+    searching = f_hi != 0.0
+    if searching:
+        # Start from the secant point: Newton then converges in a few steps.
+        x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        f, df = poly_value_slope(c, order, x)
+    else:
+        root = hi
     dx_old = hi - lo
     dx = dx_old
-    f, df = poly_value_slope(c, order, x)
-    root = np.nan
     iteration = 0
-    searching = True
     while searching and iteration < _MAX_ITERATIONS:
         iteration += 1
         if f == 0.0:

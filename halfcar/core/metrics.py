@@ -90,7 +90,7 @@ def reset_metric_acc(acc):
     acc[R_REF] = np.nan
 
 
-@jit
+@jit(always_inline=True)
 def _start_side(ref, level, band):
     """The side of the level the heave starts on (0 within the band)."""
     side = 0.0
@@ -101,19 +101,24 @@ def _start_side(ref, level, band):
     return side
 
 
-@jit
+@jit(always_inline=True)
 def references(acc, params, t, front, rear):
     """Record each axle's heave the first time the run reaches its input,
     and the side of the final level it starts on."""
-    if acc[F_REF] != acc[F_REF] and t >= params[FRONT_INPUT]:
+    front_input = params[FRONT_INPUT]
+    rear_input = params[REAR_INPUT]
+    level = params[LEVEL]
+    band = params[BAND]
+    if acc[F_REF] != acc[F_REF] and t >= front_input:
         acc[F_REF] = front
-        acc[F_SIDE] = _start_side(front, params[LEVEL], params[BAND])
-    if acc[R_REF] != acc[R_REF] and t >= params[REAR_INPUT]:
+        acc[F_SIDE] = _start_side(front, level, band)
+    if acc[R_REF] != acc[R_REF] and t >= rear_input:
         acc[R_REF] = rear
-        acc[R_SIDE] = _start_side(rear, params[LEVEL], params[BAND])
+        acc[R_SIDE] = _start_side(rear, level, band)
+    acc.shape  # noqa: B018 -- acc lives to the exit on every path (see complete)
 
 
-@jit
+@jit(always_inline=True)
 def _lobe(count, last, side, value, kind, level, band):
     """One extremum into the lobe count: ``(count, last, side, counted)``.
 
@@ -140,7 +145,7 @@ def _lobe(count, last, side, value, kind, level, band):
     return count, last, side, counted
 
 
-@jit
+@jit(always_inline=True)
 def count_peak(acc, params, observer, time, value, kind):
     """Count an extremum of the front (observer 0) or rear (1) heave.
 
@@ -160,7 +165,11 @@ def count_peak(acc, params, observer, time, value, kind):
     third = False
     level = params[LEVEL]
     band = params[BAND]
-    if observer == OBS_FRONT and time >= params[FRONT_INPUT] and acc[F_REF] == acc[F_REF]:
+    front_input = params[FRONT_INPUT]
+    rear_input = params[REAR_INPUT]
+    front_ref = acc[F_REF]
+    rear_ref = acc[R_REF]
+    if observer == OBS_FRONT and time >= front_input and front_ref == front_ref:
         count, last, side, counted = _lobe(acc[N_FRONT], acc[F_LAST], acc[F_SIDE], value,
                                            kind, level, band)
         acc[N_FRONT] = count
@@ -171,7 +180,7 @@ def count_peak(acc, params, observer, time, value, kind):
             acc[X1] = value
             acc[RES_SUM] = 0.0  # the residual window starts again here
             third = True
-    elif observer == OBS_REAR and time >= params[REAR_INPUT] and acc[R_REF] == acc[R_REF]:
+    elif observer == OBS_REAR and time >= rear_input and rear_ref == rear_ref:
         count, last, side, counted = _lobe(acc[N_REAR], acc[R_LAST], acc[R_SIDE], value,
                                            kind, level, band)
         acc[N_REAR] = count
@@ -179,63 +188,84 @@ def count_peak(acc, params, observer, time, value, kind):
         acc[R_SIDE] = side
         if counted > 0 and count == 3.0:
             acc[T3R] = time
+    acc.shape  # noqa: B018 -- acc lives to the exit on every path (see complete)
     return third
 
 
-@jit
+@jit(always_inline=True)
 def complete(acc, params, t):
     """Whether every metric is final at ``t``: both third peaks (a fourth lobe
     begun at each axle), the event window and the residual window passed.
     A metrics run stops there: nothing after can change them."""
-    return (acc[N_FRONT] >= 4.0 and acc[N_REAR] >= 4.0 and t >= params[EVENT_STOP]
-            and t >= acc[T3F] + params[RESIDUAL_LENGTH])
+    # The small helpers here read their arrays first, on every path, and
+    # decide on the scalars: numba can then prune the reference counting of
+    # the array arguments (a read only on some branches keeps two atomic
+    # updates per array and call, a fifth of a sweep's time before).
+    n_front = acc[N_FRONT]
+    n_rear = acc[N_REAR]
+    residual_end = acc[T3F] + params[RESIDUAL_LENGTH]
+    event_stop = params[EVENT_STOP]
+    return n_front >= 4.0 and n_rear >= 4.0 and t >= event_stop and t >= residual_end
 
 
 #: What a metrics run needs of an observer over an interval.
 NEVER, LATER, NEEDED = 0, 1, 2
 
 
-@jit
+@jit(always_inline=True)
 def observer_needed(acc, params, observer, t0, t1):
     """Whether a metrics run needs the extrema of ``observer`` over
     ``[t0, t1]`` (:data:`NEEDED`), will only later (:data:`LATER`) or never
     again (:data:`NEVER`): a heave from its axle's input until its third
     peak is final (the fourth lobe has begun), ``d`` inside the event window."""
     final = 4.0
+    n_front = acc[N_FRONT]
+    n_rear = acc[N_REAR]
+    front_input = params[FRONT_INPUT]
+    rear_input = params[REAR_INPUT]
+    event_start = params[EVENT_START]
+    event_stop = params[EVENT_STOP]
     need = NEEDED
     if observer == OBS_FRONT:
-        if acc[N_FRONT] >= final:
+        if n_front >= final:
             need = NEVER
-        elif t1 < params[FRONT_INPUT]:
+        elif t1 < front_input:
             need = LATER  # extrema before the input are no peaks
     elif observer == OBS_REAR:
-        if acc[N_REAR] >= final:
+        if n_rear >= final:
             need = NEVER
-        elif t1 < params[REAR_INPUT]:
+        elif t1 < rear_input:
             need = LATER
-    elif t0 > params[EVENT_STOP]:
+    elif t0 > event_stop:
         need = NEVER
-    elif t1 < params[EVENT_START]:
+    elif t1 < event_start:
         need = LATER
     return need
 
 
-@jit
+@jit(always_inline=True)
 def interval_in_windows(acc, params, t0, t1):
     """Whether ``[t0, t1]`` touches the event window or the residual window."""
     t3f = acc[T3F]
-    return (t1 >= params[EVENT_START] and t0 <= params[EVENT_STOP]) or \
-        (t3f == t3f and t1 > t3f and t0 < t3f + params[RESIDUAL_LENGTH])
+    event_start = params[EVENT_START]
+    event_stop = params[EVENT_STOP]
+    residual_end = t3f + params[RESIDUAL_LENGTH]
+    return (t1 >= event_start and t0 <= event_stop) or \
+        (t3f == t3f and t1 > t3f and t0 < residual_end)
 
 
-@jit
+@jit(always_inline=True)
 def event_extremum(acc, params, time, value):
     """An extremum of ``d`` at ``time``: the event peak if in its window."""
-    if params[EVENT_START] <= time <= params[EVENT_STOP]:
-        acc[EV_PEAK] = max(acc[EV_PEAK], abs(value))
+    peak = acc[EV_PEAK]
+    event_start = params[EVENT_START]
+    event_stop = params[EVENT_STOP]
+    if event_start <= time <= event_stop:
+        peak = max(peak, abs(value))
+    acc[EV_PEAK] = peak
 
 
-@jit
+@jit(always_inline=True)
 def whole_interval(acc, params, t0, t1):
     """Whether ``[t0, t1]`` lies strictly inside each window it touches (no
     window end, no window start, within it): then its ``int d^2`` counts
@@ -249,18 +279,25 @@ def whole_interval(acc, params, t0, t1):
     return event_ok and residual_ok
 
 
-@jit
+@jit(always_inline=True)
 def add_whole(acc, params, t0, t1, integral):
     """Add ``integral = int d^2`` over ``[t0, t1]`` (a whole interval, see
     :func:`whole_interval`) to the windows it lies in."""
-    if t0 > params[EVENT_START] and t1 < params[EVENT_STOP]:
-        acc[EV_SUM] += integral
+    event_sum = acc[EV_SUM]
+    residual_sum = acc[RES_SUM]
     t3f = acc[T3F]
-    if t3f == t3f and t0 > t3f and t1 < t3f + params[RESIDUAL_LENGTH]:
-        acc[RES_SUM] += integral
+    event_start = params[EVENT_START]
+    event_stop = params[EVENT_STOP]
+    residual_end = t3f + params[RESIDUAL_LENGTH]
+    if t0 > event_start and t1 < event_stop:
+        event_sum += integral
+    if t3f == t3f and t0 > t3f and t1 < residual_end:
+        residual_sum += integral
+    acc[EV_SUM] = event_sum
+    acc[RES_SUM] = residual_sum
 
 
-@jit
+@jit(always_inline=True)
 def _square_integral(coef, order, top, square):
     """Coefficients of ``int_0^tau p(s)^2 ds / tau`` to power ``top`` into
     ``square`` (its ``k``-th entry multiplies ``tau^k``), ``p = sum coef[j]
@@ -319,6 +356,10 @@ def interval_integrals(acc, params, t, h, coef, order, top, square):
         acc[EV_PEAK] = max(acc[EV_PEAK], abs(poly_value(coef, order, ev0 - t)))
     if t <= ev1 <= t1:
         acc[EV_PEAK] = max(acc[EV_PEAK], abs(poly_value(coef, order, ev1 - t)))
+    # The arrays live to the exit on every path (see complete).
+    acc.shape  # noqa: B018
+    coef.shape  # noqa: B018
+    square.shape  # noqa: B018
 
 
 @jit

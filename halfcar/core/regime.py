@@ -40,7 +40,7 @@ COLS_GUARD0 = 3
 ORDER_BRACKET, ORDER_SHORT = 0, 1
 
 
-@jit
+@jit(always_inline=True)
 def regime_index(branch, n_branch):
     """Mixed-radix number of a branch vector (the regime's id)."""
     index = 0

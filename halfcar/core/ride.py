@@ -45,25 +45,25 @@ SQUARE, FOURTH, PEAK = 0, 1, 2
 ACC_FIELDS = 3
 
 
-@jit
+@jit(always_inline=True)
 def n_outputs(params):
     """Ride outputs of a run (0 for a run without ride metrics)."""
     return int(params[N_OUT]) if params.shape[0] > HEADER else 0
 
 
-@jit
+@jit(always_inline=True)
 def n_gates(params):
     """Time gates of a run (0 for a run without ride metrics)."""
     return int(params[N_GATES]) if params.shape[0] > HEADER else 0
 
 
-@jit
+@jit(always_inline=True)
 def is_on(params):
     """Whether the run has ride metrics (then it runs to its end)."""
     return n_outputs(params) + n_gates(params) > 0
 
 
-@jit
+@jit(always_inline=True)
 def output_index(params, observer):
     """The ride output of ``observer``, or -1."""
     r = observer - mt.N_METRIC_OBSERVERS
@@ -72,7 +72,7 @@ def output_index(params, observer):
     return r
 
 
-@jit
+@jit(always_inline=True)
 def wants_peak(params, observer):
     """Whether the run locates the extrema of ``observer`` (a ride output
     that asks for its peak)."""
@@ -80,7 +80,7 @@ def wants_peak(params, observer):
     return r >= 0 and params[HEADER + OUTPUT_FIELDS * r + 3] > 0.0
 
 
-@jit
+@jit(always_inline=True)
 def extremum(acc, params, observer, time, value):
     """A located extremum of a ride output: its peak magnitude."""
     r = output_index(params, observer)

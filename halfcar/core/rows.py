@@ -16,7 +16,7 @@ ZERO_TOL = 1e-12
 TIME_TOL = 1e-12
 
 
-@jit
+@jit(always_inline=True)
 def dot_scale(row, z):
     """``row . z`` and ``sum |row_i z_i|`` (the scale its round-off lives on)."""
     acc = 0.0
@@ -28,7 +28,7 @@ def dot_scale(row, z):
     return acc, scale
 
 
-@jit
+@jit(always_inline=True)
 def dot_scale_slot(rows, slot, g, z, n_cols):
     """:func:`dot_scale` of the cached row ``rows[slot, g]`` over its first
     ``n_cols`` entries (it is zero beyond them).
@@ -45,7 +45,7 @@ def dot_scale_slot(rows, slot, g, z, n_cols):
     return acc, scale
 
 
-@jit
+@jit(always_inline=True)
 def row_dot(rows, r, z):
     """``rows[r] . z`` without a view of the row."""
     acc = 0.0
@@ -54,7 +54,7 @@ def row_dot(rows, r, z):
     return acc
 
 
-@jit
+@jit(always_inline=True)
 def at_zero(g, scale, rate, time_scale):
     """Whether a guard value ``g`` is zero up to round-off: within the
     relative tolerance of its terms, or reached within the time resolution
@@ -62,7 +62,7 @@ def at_zero(g, scale, rate, time_scale):
     return abs(g) <= ZERO_TOL * scale + abs(rate) * TIME_TOL * time_scale
 
 
-@jit
+@jit(always_inline=True)
 def matvec(mat, vec, out):
     """``out = mat @ vec``."""
     for i in range(mat.shape[0]):
@@ -72,7 +72,7 @@ def matvec(mat, vec, out):
         out[i] = acc
 
 
-@jit
+@jit(always_inline=True)
 def abs_matvec(mat, vec, out):
     """``out = |mat| @ |vec|``: the size of the terms of ``mat @ vec``, which
     its round-off is relative to (carried along a chain of products, it

@@ -21,7 +21,7 @@ _TRUNCATION = 1e-18
 _SAFETY_TERMS = 4
 
 
-@jit
+@jit(always_inline=True)
 def series_order(rho_tau):
     """Number of series terms for an interval of spectral length ``rho_tau``.
 
@@ -72,7 +72,7 @@ def row_series(row, generator, order, out):
             out[col, j] = acc / j
 
 
-@jit
+@jit(always_inline=True)
 def series_coefficients(table, slot, row, state, order, n_cols, out, out0):
     """Polynomial coefficients ``out[out0 + j] = rows[j] . z`` for
     ``j = 0 .. order``, ``rows = table[slot, row]`` (a regime cache's series

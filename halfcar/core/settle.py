@@ -34,7 +34,7 @@ MAX_DERIVATIVE = 4
 UNDECIDED = MAX_DERIVATIVE + 1
 
 
-@jit
+@jit(always_inline=True)
 def significant(coef, scale, j, top, delta):
     """Whether Taylor coefficient ``coef[j]`` is more than round-off.
 
@@ -234,7 +234,7 @@ def guard_state(slot_grow, slot_gdrow, slot_gdabs, slot_gtarget, slot_gelem, slo
     return settled
 
 
-@jit
+@jit(always_inline=True)
 def drop_round_off(coef, order, settled_at):
     """The series of a switching guard that the settling left at zero:
     drop its coefficients of order 1 .. ``settled_at - 1``, which the

@@ -5,6 +5,7 @@ callers pass (numba alone compiles a specialisation per literal argument:
 import numpy as np
 
 from halfcar.core.jit import Kernel, jit
+from halfcar.core.locator import poly_value_slope
 
 
 @jit(cache=False)
@@ -44,3 +45,60 @@ def test_the_options_are_halfcars():
 @jit(cache=False)
 def _div(a, b):
     return a / b
+
+
+# ---- always_inline: no reference counting on a small kernel's arrays ----
+# numba increments and decrements the reference count of each array argument
+# of a kernel (atomic operations), and prunes the pair only where no call
+# lies between them. A small kernel marked ``always_inline`` is inlined by
+# LLVM before that pruning, so its caller has no call left and no count.
+
+# A kernel the size of the locator's polynomial evaluation: numba's first,
+# cheap inlining pass leaves a call to it unless it is marked.
+_value_slope_inlined = poly_value_slope
+_value_slope_called = jit(cache=False)(poly_value_slope.py_func)
+
+
+@jit(cache=False)
+def _sum_inlined(c, n):
+    s = 0.0
+    for i in range(n):
+        if c[i] > 0.0:
+            value, slope = _value_slope_inlined(c, n - 1, c[i])
+            s += value + slope
+    return s
+
+
+@jit(cache=False)
+def _sum_called(c, n):
+    s = 0.0
+    for i in range(n):
+        if c[i] > 0.0:
+            value, slope = _value_slope_called(c, n - 1, c[i])
+            s += value + slope
+    return s
+
+
+def _reference_counts(kernel):
+    """Calls to numba's reference counting in the kernel's own optimised IR."""
+    (ir,) = kernel.inspect_llvm().values()
+    start = ir.index("define")
+    body = ir[start:ir.index("\n}\n", start)]
+    return body.count("@NRT_incref") + body.count("@NRT_decref")
+
+
+def test_always_inline_leaves_no_reference_counting():
+    c = np.array([1.0, -2.0, 3.0])
+    # 1 - 2 x + 3 x^2 and its slope -2 + 6 x, at x = 1 and x = 3.
+    assert _sum_inlined(c, 3) == _sum_called(c, 3) == (2.0 + 4.0) + (22.0 + 16.0)
+    assert _reference_counts(_sum_inlined) == 0
+    # The control: the same kernel calling an unmarked twin keeps the counts
+    # (if numba ever prunes them itself, the mark is no longer needed).
+    assert _reference_counts(_sum_called) > 0
+
+
+def test_the_mark_goes_with_the_code_linked_by_callers():
+    _sum_inlined(np.ones(2), 2)
+    (cres,) = _value_slope_inlined.overloads.values()
+    fn = cres.library._get_module_for_linking().get_function(cres.fndesc.llvm_func_name)
+    assert any(b"alwaysinline" in a for a in fn.attributes)
