@@ -138,15 +138,42 @@ _POOL, _SEEN = 32, 32
 def _series_map(rows, slot, row0, tau, order, n_mech, n_cols, out, p):
     """``out[p, :n_mech, :n_cols] = exp(Z tau)`` (mechanical rows) from the
     series rows of :func:`halfcar.core.series.propagate_series`: entry
-    ``(i, c)`` is the polynomial ``sum_j rows[slot, row0 + i, c, j] tau^j``."""
+    ``(i, c)`` is the polynomial ``sum_j rows[slot, row0 + i, c, j] tau^j``.
+
+    Each entry by Horner's rule, as on its own, but a row's entries step
+    together, power by power: their chains of multiply-adds no longer wait
+    on each other."""
     for i in range(n_mech):
         r = row0 + i
         for c in range(n_cols):
-            acc = rows[slot, r, c, order]
-            for j in range(order - 1, -1, -1):
-                acc = acc * tau + rows[slot, r, c, j]
-            out[p, i, c] = acc
+            out[p, i, c] = rows[slot, r, c, order]
+        for step in range(order):
+            j = max(order - 1 - step, 0)  # provably non-negative: no wraparound test
+            for c in range(n_cols):
+                out[p, i, c] = out[p, i, c] * tau + rows[slot, r, c, j]
 
+
+
+@jit
+def _gram_form(gram, slot, z, size, rows):
+    """Half the quadratic form ``z^T W z`` of the cached Gram matrix ``W =
+    gram[slot]`` (symmetric: its diagonal halved and the upper triangle).
+
+    Row ``i`` of the triangle is summed in the order ``j = i + 1, i + 2, ..``
+    as a loop per row would, but the rows advance together, column by
+    column: their sums no longer wait on each other's additions (the
+    per-row loop was a chain of dependent additions). ``rows``: scratch of
+    ``size`` entries."""
+    for i in range(size):
+        rows[i] = 0.5 * gram[slot, i, i] * z[i]
+    for j in range(1, size):
+        zj = z[j]
+        for i in range(j):
+            rows[i] += gram[slot, i, j] * zj
+    integral = 0.0
+    for i in range(size):
+        integral += z[i] * rows[i]
+    return integral
 
 
 @jit(always_inline=True)
@@ -369,6 +396,7 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     g_der = np.zeros(n_guard_max)
     g1_val = np.zeros(n_guard_max)
     g1_der = np.zeros(n_guard_max)
+    gram_rows = np.zeros(size)
     zero_mark = np.zeros(n_guard_max, dtype=np.bool_)
     g_side = np.zeros(n_guard_max)
     obs_tau = np.zeros(n_guard_max)
@@ -778,14 +806,8 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                 whole = fired < 0 and ((mode == _BRACKET and m_steps == mb)
                                        or mode == _SUB_STEP)
                 if whole and mt.whole_interval(metric_acc, metric_params, t, t + h):
-                    # The cached Gram matrix: int d^2 = z^T W z (W symmetric:
-                    # the diagonal and twice the upper triangle).
-                    integral = 0.0
-                    for i in range(size):
-                        acc = 0.5 * slot_gram[slot, i, i] * z[i]
-                        for j in range(i + 1, size):
-                            acc += slot_gram[slot, i, j] * z[j]
-                        integral += z[i] * acc
+                    # The cached Gram matrix: int d^2 = z^T W z.
+                    integral = _gram_form(slot_gram, slot, z, size, gram_rows)
                     mt.add_whole(metric_acc, metric_params, t, t + h, 2.0 * integral)
                 else:
                     # The series to the order this interval's length needs

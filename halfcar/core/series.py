@@ -10,6 +10,7 @@ solution to the last bit that float64 holds, and cost a few multiply-adds to
 evaluate: that is what makes exact event location cheap.
 """
 
+import numpy as np
 
 from .jit import jit
 
@@ -19,11 +20,56 @@ _TRUNCATION = 1e-18
 # Extra terms beyond the scalar estimate: the state mixes units (m, m/s), and
 # a non-normal generator's powers may exceed rho**j for small j.
 _SAFETY_TERMS = 4
+_MAX_TERMS = 200
+
+
+def terms_needed(rho_tau):
+    """The rule of :func:`series_order` without its safety terms, on an
+    array: the first ``j`` (at most 200) where ``prod_k (rho_tau / k)``,
+    multiplied out in float64 in that order, falls to ``_TRUNCATION``."""
+    rho_tau = np.asarray(rho_tau, dtype=np.float64)
+    term = np.ones_like(rho_tau)
+    j = np.zeros(rho_tau.shape, dtype=np.int64)
+    with np.errstate(over="ignore"):  # rho_tau near inf: the loop's inf too
+        for k in range(1, _MAX_TERMS + 1):
+            going = term > _TRUNCATION
+            j[going] = k
+            term[going] = term[going] * (rho_tau[going] / np.float64(k))
+    return j
+
+
+def _order_thresholds():
+    """``T[k - 1]``: the least float64 ``rho_tau >= 0`` whose count of terms
+    (:func:`terms_needed`) exceeds ``k``, for ``k = 1 .. 199``.
+
+    Each product of the rule only grows with ``rho_tau`` (a correctly
+    rounded multiply or divide of non-negative numbers is monotone), so the
+    count is a step function of ``rho_tau`` and these are its steps, found
+    by bisection on the ordered bit patterns of the non-negative floats."""
+    k = np.arange(1, _MAX_TERMS, dtype=np.int64)
+    lo = np.zeros(k.size, dtype=np.int64)  # bits of 0.0: one term
+    hi = np.full(k.size, np.array(np.inf).view(np.int64))  # 200 terms
+    while np.any(hi - lo > 1):
+        mid = lo + (hi - lo) // 2
+        above = terms_needed(mid.view(np.float64)) > k
+        hi = np.where(above, mid, hi)
+        lo = np.where(above, lo, mid)
+    return hi.view(np.float64)
+
+
+#: Where :func:`series_order` steps up: its rule's loop of divisions,
+#: solved once for every answer (at import, some 20 ms).
+ORDER_THRESHOLDS = _order_thresholds()
 
 
 @jit(always_inline=True)
 def series_order(rho_tau):
     """Number of series terms for an interval of spectral length ``rho_tau``.
+
+    The first ``j`` where ``prod_{k <= j} rho_tau / k`` falls below
+    ``1e-18``, plus four safety terms. Read off the steps of that rule
+    (:data:`ORDER_THRESHOLDS`): the same answer, bit for bit, as multiplying
+    it out, without a chain of a dozen divisions on every interval.
 
     Parameters
     ----------
@@ -35,11 +81,10 @@ def series_order(rho_tau):
     int
         Highest power ``J`` to keep.
     """
-    term = 1.0
-    j = 0
-    while term > _TRUNCATION and j < 200:
+    j = 1
+    # NaN and rho_tau <= 0 stop at once (one term), as the rule's loop does.
+    while j < _MAX_TERMS and ORDER_THRESHOLDS[j - 1] <= rho_tau:
         j += 1
-        term *= rho_tau / j
     return j + _SAFETY_TERMS
 
 

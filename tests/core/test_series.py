@@ -10,7 +10,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from halfcar.core.series import (ROW_STRIDE, propagate_series, row_series,
+from halfcar.core.series import (ORDER_THRESHOLDS, ROW_STRIDE, propagate_series, row_series,
                                  series_coefficients, series_order)
 
 
@@ -85,3 +85,32 @@ def test_series_order_truncates_below_round_off():
         # The first dropped term, relative to the first: far below 2^-52.
         dropped = rho_tau ** (order + 1) / float(np.prod(np.arange(1, order + 2)))
         assert dropped <= 1e-18
+
+
+def _order_by_the_rule(rho_tau):
+    """The order rule multiplied out, one division per term (the reference
+    for the kernel's table of steps): terms while the next exceeds 1e-18 of
+    the first, at most 200, plus four safety terms."""
+    term = 1.0
+    j = 0
+    while term > 1e-18 and j < 200:
+        j += 1
+        term *= rho_tau / j
+    return j + 4
+
+
+def test_series_order_is_the_rule_at_every_step_and_around_it():
+    # Exact, not close: the table must give the loop's answer for every
+    # float, so it is checked where it could go wrong, at its steps (each
+    # threshold and the floats either side) and at the ends.
+    points = [0.0, -0.0, -1.0, np.nan, np.inf, -np.inf, 5e-324, 1e-300, 1e300, 1.7e308]
+    for t in ORDER_THRESHOLDS:
+        points += [np.nextafter(t, 0.0), t, np.nextafter(t, np.inf)]
+    for x in points:
+        assert series_order(x) == _order_by_the_rule(x), x
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(min_value=0.0, max_value=1e4, allow_nan=False))
+def test_series_order_is_the_rule_for_any_length(rho_tau):
+    assert series_order(rho_tau) == _order_by_the_rule(rho_tau)
