@@ -12,10 +12,13 @@ The kernel rules, stated once
   a 2-D array, a slice) costs two of them each time, and so does an array
   argument of a kernel whose paths leave the array's last use in different
   places: an early ``return``, a ``break`` out of a ``for`` loop, or a call
-  that may fail (any call numba does not inline). So the hot kernels pass
-  slot indices instead of views, take scalars for the metric calls, have
-  **one exit** (``while`` loops with flags) and use their arrays at that
-  exit.
+  that may fail (any call numba does not inline), or a read on one branch
+  only. So the hot kernels pass slot indices instead of views, take scalars
+  for the metric calls, have **one exit** (``while`` loops with flags), read
+  their arrays on every path first and decide on the scalars (the metric
+  helpers), and use their arrays at that exit; the small ones called in a
+  loop are marked ``always_inline`` (below). ``tests/core/test_reference_counts.py``
+  holds the metric helpers and the root finder to it.
 - **Work arrays once per call**, before the main loop.
 - **Few arguments from Python.** Each array a kernel takes from Python costs
   an argument check and an unboxing; the integrator's entry takes a few flat
@@ -27,7 +30,10 @@ The kernel rules, stated once
   use ``inline="always"``, which re-types the callee at every call site:
   LLVM inlines the small kernels anyway, and without them a first run
   compiles a quarter faster at the same speed (``benchmarks/cold_start.py``,
-  ``benchmarks/single_run.py``). The branch-settling block stays inside the
+  ``benchmarks/single_run.py``). A small kernel called per interval is
+  marked ``jit(always_inline=True)`` instead: LLVM inlines it in numba's
+  first, cheap pass, before the reference counts are pruned, at no typing
+  cost. The branch-settling block stays inside the
   integrator's loop because pulled out it measured 18 % slower.
 - **Caches notice only their own file.** numba's on-disk cache notices a
   change to the file that defines a kernel, not to the kernels it calls from

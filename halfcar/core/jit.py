@@ -64,6 +64,12 @@ def jit(*args, parallel=False, **overrides):
     numba's own inlining (``inline="always"``) is not used: it re-types the
     callee at every call site (measured: a quarter of the compile time of a
     first run) and bought no speed, LLVM inlining the small kernels anyway.
+    ``always_inline=True`` is LLVM's: the kernel's code is marked for LLVM to
+    inline into its callers in numba's first, cheap pass, before numba prunes
+    reference counts. numba increments and decrements the count of each array
+    argument of a kernel (atomic operations) and prunes the pair only where
+    no call lies between them: a small kernel called in a loop keeps its
+    caller's counts unless it is inlined by then (tests/core/test_jit.py).
     """
     options = dict(_OPTIONS, parallel=parallel, **overrides)
     if len(args) == 1 and callable(args[0]) and not overrides and not parallel:
