@@ -59,24 +59,21 @@ _value_slope_inlined = poly_value_slope
 _value_slope_called = jit(cache=False)(poly_value_slope.py_func)
 
 
-@jit(cache=False)
-def _sum_inlined(c, n):
-    s = 0.0
-    for i in range(n):
-        if c[i] > 0.0:
-            value, slope = _value_slope_inlined(c, n - 1, c[i])
-            s += value + slope
-    return s
+def _summing(value_slope):
+    """A kernel summing ``value_slope`` at the positive coefficients."""
+    @jit(cache=False)
+    def total(c, n):
+        s = 0.0
+        for i in range(n):
+            if c[i] > 0.0:
+                value, slope = value_slope(c, n - 1, c[i])
+                s += value + slope
+        return s
+    return total
 
 
-@jit(cache=False)
-def _sum_called(c, n):
-    s = 0.0
-    for i in range(n):
-        if c[i] > 0.0:
-            value, slope = _value_slope_called(c, n - 1, c[i])
-            s += value + slope
-    return s
+_sum_inlined = _summing(_value_slope_inlined)
+_sum_called = _summing(_value_slope_called)
 
 
 def _reference_counts(kernel):
