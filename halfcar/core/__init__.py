@@ -24,17 +24,26 @@ The kernel rules, stated once
   an argument check and an unboxing; the integrator's entry takes a few flat
   buffers (:mod:`.packed`) and cuts its named tables (:mod:`.tables`) from
   them inside numba.
-- **One signature per kernel, no numba-level inlining.** :mod:`.jit` types
+- **One signature per kernel, numba-level inlining once.** :mod:`.jit` types
   a kernel called from a kernel by its arguments' plain types (a constant
   argument would otherwise compile a specialisation of its own) and does not
   use ``inline="always"``, which re-types the callee at every call site:
   LLVM inlines the small kernels anyway, and without them a first run
   compiles a quarter faster at the same speed (``benchmarks/cold_start.py``,
-  ``benchmarks/single_run.py``). A small kernel called per interval is
-  marked ``jit(always_inline=True)`` instead: LLVM inlines it in numba's
-  first, cheap pass, before the reference counts are pruned, at no typing
-  cost. The branch-settling block stays inside the
+  ``benchmarks/single_run.py``). The one exception is the integrator's body,
+  inlined into its two callers (the Python entry and the sweep's kernel,
+  never both in one command): numba compiles a called kernel on its own and
+  then again, linked, inside its caller, and for the body that second
+  optimisation and emission cost a fifth of a first run. A small kernel
+  called per interval is marked ``jit(always_inline=True)`` instead: LLVM
+  inlines it in numba's first, cheap pass, before the reference counts are
+  pruned, at no typing cost. The branch-settling block stays inside the
   integrator's loop because pulled out it measured 18 % slower.
+- **Wrappers only for Python's calls.** A kernel the package calls from
+  Python is marked ``jit(entry=True)``; every other one is compiled without
+  numba's Python and C wrappers (:mod:`.jit`), and a call to it from Python
+  (the tests) goes to a twin compiled with them.
+  ``tests/core/test_jit.py`` runs the commands and checks no twin was made.
 - **Caches notice only their own file.** numba's on-disk cache notices a
   change to the file that defines a kernel, not to the kernels it calls from
   other files: after editing a core module, delete the cached kernels

@@ -203,7 +203,7 @@ def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
     return mode, t_end, m_steps
 
 
-@jit
+@jit(entry=True)
 def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
               cache_real, cache_int, out_state, keep_trajectory, metric_params,
               metric_acc, out_real, out_int):
@@ -247,7 +247,10 @@ def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
                             branch_start, events, event_ids, counts, fail_time)
 
 
-@jit
+# Inlined by numba into its two callers (integrate, the sweep's kernel), each
+# compiled by its own command: compiled on its own, the body would be
+# optimised and emitted twice in a first run (halfcar.core's kernel rules).
+@jit(inline="always")
 def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
                      out_state, keep_trajectory, metric_params, metric_acc,
                      branch_start, events, event_ids, counts, fail_time):

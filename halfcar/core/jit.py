@@ -11,10 +11,22 @@ different constant would compile (and cache) a specialisation of its own:
 ``integrate`` twice, once for ``simulate`` and once for the sweep's
 ``n_out = 2, keep_trajectory = False``, 20 s each from an empty cache.
 :class:`Kernel` types every argument of such a call by its plain type.
+
+Wrappers only where Python calls: numba compiles with each kernel a wrapper
+that unboxes its arguments for a call from Python, and one for calls from C.
+Both are code that LLVM optimises and emits with the kernel, and again in
+every kernel that links it (a caller's module holds its callees' modules).
+Of the hundred-odd kernels of a run, a handful are called from Python
+(``entry=True``); the others are :class:`InnerKernel`\ s, compiled without
+wrappers (a first run compiled about a tenth faster,
+``benchmarks/cold_start.py``). A test calling an inner kernel from Python
+gets its :attr:`InnerKernel.python_twin`, the same function compiled once more
+with wrappers, cached under keys of its own.
 """
 
 import numba
 from numba.core import types
+from numba.core.caching import FunctionCache
 from numba.core.registry import CPUDispatcher
 
 # fastmath would let LLVM reassociate sums: faster, but results would then
@@ -45,10 +57,55 @@ class Kernel(CPUDispatcher):
         super().add_overload(cres)
 
 
+class _TwinCache(FunctionCache):
+    """The on-disk cache of a kernel's Python twin: entries of their own in
+    the kernel's index (the twin compiles the same function, with wrappers)."""
+
+    def _index_key(self, sig, codegen):
+        return ("python twin",) + super()._index_key(sig, codegen)
+
+
+class InnerKernel(Kernel):
+    """A kernel called from kernels: compiled without numba's wrappers for
+    calls from Python and from C (``no_cpython_wrapper``, ``no_cfunc_wrapper``).
+
+    Each wrapper (the unboxing of every argument) is code LLVM optimises and
+    emits with the kernel and again in every kernel that links it. A call
+    from Python (a test, an interactive check) goes to the kernel's twin:
+    the same function compiled once more with wrappers, on first such call.
+    """
+
+    _twin = None
+
+    def __call__(self, *args, **kws):
+        return self.python_twin(*args, **kws)
+
+    @property
+    def python_twin(self):
+        """The dispatcher serving this kernel's calls from Python (made on
+        first use)."""
+        twin = self._twin
+        if twin is None:
+            options = dict(self.targetoptions, no_cpython_wrapper=False,
+                           no_cfunc_wrapper=False)
+            twin = Kernel(py_func=self.py_func, locals={}, targetoptions=options)
+            twin.always_inline = self.always_inline
+            if self._cache_enabled:
+                twin._cache = _TwinCache(self.py_func)
+            self._twin = twin
+        return twin
+
+
 def _compile(func, options):
     cache = options.pop("cache", True)
     always_inline = options.pop("always_inline", False)
-    kernel = Kernel(py_func=func, locals={}, targetoptions=options)
+    entry = options.pop("entry", False)
+    if entry:
+        kernel = Kernel(py_func=func, locals={}, targetoptions=options)
+    else:
+        options.update(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+        kernel = InnerKernel(py_func=func, locals={}, targetoptions=options)
+        kernel._cache_enabled = cache
     kernel.always_inline = always_inline
     if cache:
         kernel.enable_caching()
@@ -60,10 +117,15 @@ def jit(*args, parallel=False, **overrides):
 
     Usable bare (``@jit``) or with options (``@jit(parallel=True)``;
     ``cache=False`` for a kernel that must compile in every process, as in
-    the tests of this wrapper).
-    numba's own inlining (``inline="always"``) is not used: it re-types the
-    callee at every call site (measured: a quarter of the compile time of a
-    first run) and bought no speed, LLVM inlining the small kernels anyway.
+    the tests of this wrapper; ``entry=True`` for a kernel the package calls
+    from Python, see the module's docstring).
+    numba's own inlining (``inline="always"``) re-types the callee at every
+    call site (measured: a quarter of the compile time of a first run for the
+    small kernels, at no speed, LLVM inlining them anyway). It is used once:
+    the integrator's body (:func:`halfcar.core.integrator.integrate_tables`)
+    is inlined into its two callers, each compiled by a different command,
+    so its code is compiled and optimised once in a command, not once on its
+    own and again inside its caller.
     ``always_inline=True`` is LLVM's: the kernel's code is marked for LLVM to
     inline into its callers in numba's first, cheap pass, before numba prunes
     reference counts. numba increments and decrements the count of each array

@@ -53,7 +53,7 @@ SYNC_HEIGHT, SYNC_TIME, RESIDUAL_RMS, EVENT_RMS, EVENT_PEAK, THIRD_PEAK = range(
 N_FINISHED = 6
 
 
-@jit
+@jit(entry=True)
 def set_params(params, front_input, rear_input, event_window, residual_window, level, band):
     """Fill ``params`` (shape (N_PARAMS,)) for a run whose road reaches the
     front at ``front_input`` and the rear at ``rear_input`` (s); the event
@@ -78,7 +78,7 @@ def new_metric_acc():
     return acc
 
 
-@jit
+@jit(entry=True)
 def reset_metric_acc(acc):
     """Set ``acc`` to the fresh state of :func:`new_metric_acc`."""
     acc[:] = 0.0
@@ -362,7 +362,7 @@ def interval_integrals(acc, params, t, h, coef, order, top, square):
     square.shape  # noqa: B018
 
 
-@jit
+@jit(entry=True)
 def finish(acc, params, height, out):
     """The metrics of a finished run into ``out`` (columns ``SYNC_HEIGHT ..
     THIRD_PEAK``); returns the flags of what could not be evaluated.

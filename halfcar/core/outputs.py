@@ -11,7 +11,7 @@ import numpy as np
 from .jit import jit
 
 
-@jit
+@jit(entry=True)
 def reconstruct(state, dt, offset, minv, elem_a, elem_b, br_k, br_c, br_f0,
                 road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_slope,
                 branch_start, ev_t, ev_elem, ev_branch,

@@ -75,7 +75,7 @@ def _put(buf, at, flat):
     return at + flat.shape[0]
 
 
-@jit
+@jit(entry=True)
 def pack_tables(car, run):
     """The buffers ``(real, ints)`` of a car's and a run's tables, in the
     order :func:`unpack_inputs` cuts them (module docstring)."""

@@ -324,7 +324,7 @@ def _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers):
     return n_real, n_int
 
 
-@jit
+@jit(entry=True)
 def new_cache_buffers(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots):
     """Allocate a regime cache as two flat buffers, float64 and int64.
 

@@ -5,7 +5,7 @@ import numpy as np
 from .jit import jit
 
 
-@jit
+@jit(entry=True)
 def road_schedule(keys, left, right, slope, speed, wheelbase, duration,
                   init_h, init_r, sch_t, sch_axle, sch_height, sch_jump, sch_rate):
     """Breakpoints of both axles in time order (as :func:`halfcar.road.schedule`).

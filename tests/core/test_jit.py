@@ -2,10 +2,18 @@
 callers pass (numba alone compiles a specialisation per literal argument:
 ``integrate`` twice, 20 s each, before the wrapper typed them plainly)."""
 
-import numpy as np
+import os
+import subprocess
+import sys
+from pathlib import Path
 
-from halfcar.core.jit import Kernel, jit
+import numpy as np
+import pytest
+
+from halfcar.core.jit import InnerKernel, Kernel, jit
 from halfcar.core.locator import poly_value_slope
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @jit(cache=False)
@@ -77,8 +85,9 @@ _sum_called = _summing(_value_slope_called)
 
 
 def _reference_counts(kernel):
-    """Calls to numba's reference counting in the kernel's own optimised IR."""
-    (ir,) = kernel.inspect_llvm().values()
+    """Calls to numba's reference counting in the kernel's own optimised IR
+    (as compiled for the calls from Python here: the kernel's twin)."""
+    (ir,) = getattr(kernel, "python_twin", kernel).inspect_llvm().values()
     start = ir.index("define")
     body = ir[start:ir.index("\n}\n", start)]
     return body.count("@NRT_incref") + body.count("@NRT_decref")
@@ -99,3 +108,108 @@ def test_the_mark_goes_with_the_code_linked_by_callers():
     (cres,) = _value_slope_inlined.overloads.values()
     fn = cres.library._get_module_for_linking().get_function(cres.fndesc.llvm_func_name)
     assert any(b"alwaysinline" in a for a in fn.attributes)
+
+
+# ---- inner kernels: no wrappers; a call from Python goes to a twin ----
+# numba compiles with every kernel a wrapper unboxing its arguments for calls
+# from Python (and one for C); LLVM optimises and emits that code with the
+# kernel and again inside every kernel that links it. An inner kernel (the
+# default) has none; an entry (``entry=True``) is one the package calls from
+# Python.
+
+@jit(cache=False)
+def _inner_square(x):
+    return x * x
+
+
+@jit(cache=False, entry=True)
+def _entry_square_plus_one(x):
+    return _inner_square(x) + 1.0
+
+
+def _wrapper_definitions(dispatcher):
+    """Definitions of numba's Python and C wrappers in the dispatcher's IR."""
+    (ir,) = dispatcher.inspect_llvm().values()
+    return [line for line in ir.splitlines()
+            if line.startswith("define") and ("@cpython." in line or "@cfunc." in line
+                                              or "_ZN7cpython" in line)]
+
+
+def test_an_inner_kernel_has_no_wrappers_and_an_entry_has():
+    assert _entry_square_plus_one(3.0) == 10.0
+    assert _wrapper_definitions(_inner_square) == []
+    assert len(_wrapper_definitions(_entry_square_plus_one)) >= 1
+
+
+def test_a_call_from_python_goes_to_the_twin_with_wrappers():
+    assert _inner_square(4.0) == 16.0
+    twin = _inner_square.python_twin
+    assert isinstance(twin, Kernel) and not isinstance(twin, InnerKernel)
+    assert len(_wrapper_definitions(twin)) >= 1
+    assert _inner_square.python_twin is twin  # made once
+
+
+_CACHED_MODULE = '''
+from halfcar.core.jit import jit
+
+@jit
+def square(x):
+    return x * x
+
+@jit(entry=True)
+def via_kernel(x):
+    return square(x)
+'''
+
+
+def _run_cached(tmp_path, code):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, cwd=tmp_path, timeout=300)
+
+
+def test_the_twin_has_cache_entries_of_its_own(tmp_path):
+    # Both versions of `square` in numba's cache (one index file). Loaded in
+    # a new process, a Python call must find the twin's code, with its
+    # wrapper: the inner kernel's, without one, would crash the process.
+    (tmp_path / "twin_demo.py").write_text(_CACHED_MODULE)
+    first = _run_cached(tmp_path, "import twin_demo as k; print(k.via_kernel(3.0), k.square(4.0))")
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.split() == ["9.0", "16.0"]
+    second = _run_cached(tmp_path, (
+        "import twin_demo as k; print(k.square(5.0), k.via_kernel(6.0)); "
+        "print(sum(k.square.python_twin.stats.cache_hits.values()), "
+        "sum(k.via_kernel.stats.cache_hits.values()))"))
+    assert second.returncode == 0, second.stderr
+    assert second.stdout.split() == ["25.0", "36.0", "1", "1"]  # both from the cache
+
+
+_COMMANDS = '''
+import sys, tempfile, pathlib
+import halfcar.core as core
+from halfcar.cli import main
+from halfcar.core.jit import InnerKernel
+out = pathlib.Path(tempfile.mkdtemp())
+for args in (["run", "scenarios/sedan-step.toml"], ["run", "scenarios/random-road.toml"],
+             ["sweep", "scenarios/chart-check.toml"]):
+    assert main(args + ["-q", "-o", str(out / "x.h5"), "--force"]) == 0
+import importlib, pkgutil
+twins = []
+for info in pkgutil.iter_modules(core.__path__):
+    module = importlib.import_module("halfcar.core." + info.name)
+    for name, value in vars(module).items():
+        if isinstance(value, InnerKernel) and value._twin is not None:
+            twins.append(info.name + "." + name)
+print(sorted(set(twins)))
+'''
+
+
+@pytest.mark.slow
+def test_the_commands_call_no_inner_kernel_from_python():
+    # A kernel the package calls from Python must be an entry: an inner one
+    # would compile twice on a first run (itself, then its twin).
+    done = subprocess.run([sys.executable, "-c", _COMMANDS], capture_output=True, text=True,
+                          cwd=ROOT, timeout=900)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
