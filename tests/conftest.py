@@ -6,11 +6,57 @@ front corner 1.0 Hz, damping ratio 0.5.
 """
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import halfcar as hc
+
+# ---- numba's cache, filled once before the test workers start ----
+# On an empty cache every xdist worker would compile the same kernels (the
+# simulation's and the sweep's, some 40 s each) side by side. Instead the
+# controller compiles each command's kernels in a process of its own, the
+# two processes side by side, and the workers start on a full cache.
+_FIRST_CALLS = {
+    "simulate": ("from halfcar.simulation.simulator import run_metrics; "
+                 "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper(2e3, 6e2)), "
+                 "hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.1); "
+                 "r = hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2); r.front_acceleration; "
+                 "run_metrics(car, hc.Step(0.05), 10.0, 2.0, 1.0, 1.0, 1e-4)"),
+    "sweep": ("from halfcar.analysis.sweep import sweep; "
+              "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)), "
+              "hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0); "
+              "sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), duration=2.0, "
+              "progress=False)"),
+}
+
+
+def pytest_configure(config):
+    if hasattr(config, "workerinput"):
+        return  # a worker: the controller has filled the cache
+    from halfcar.simulation.jit_cache import is_cached
+
+    missing = [command for command in _FIRST_CALLS if not is_cached(command)]
+    if not missing:
+        return
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(root), os.environ.get("PYTHONPATH", "")]))
+    print(f"conftest: compiling the numba kernels of {', '.join(missing)} "
+          "(once, side by side) ...", file=sys.stderr, flush=True)
+    procs = [subprocess.Popen([sys.executable, "-c", "import numpy as np, halfcar as hc; "
+                               + _FIRST_CALLS[command]], env=env, cwd=root,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for command in missing]
+    for command, proc in zip(missing, procs):
+        _, err = proc.communicate()
+        if proc.returncode != 0:
+            # The tests will meet the failure themselves; say what it was.
+            print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
 
 SEDAN_MASS = 1500.0
 SEDAN_A1 = 1.144

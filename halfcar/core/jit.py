@@ -17,7 +17,7 @@ that unboxes its arguments for a call from Python, and one for calls from C.
 Both are code that LLVM optimises and emits with the kernel, and again in
 every kernel that links it (a caller's module holds its callees' modules).
 Of the hundred-odd kernels of a run, a handful are called from Python
-(``entry=True``); the others are :class:`InnerKernel`\ s, compiled without
+(``entry=True``); the others are inner kernels (:class:`InnerKernel`), compiled without
 wrappers (a first run compiled about a tenth faster,
 ``benchmarks/cold_start.py``). A test calling an inner kernel from Python
 gets its :attr:`InnerKernel.python_twin`, the same function compiled once more

@@ -347,7 +347,10 @@ def new_cache_buffers(n_branch, n_coordinates, n_road, n_guards, n_observers, ma
     n = 2 * n_coordinates
     size = n + 2 * n_road + 1
     n_real, n_int = _cache_sizes(n_regimes, n_slots, n, size, n_guards, n_observers)
-    real = np.zeros(n_real)
+    # The float buffer is not zeroed: fill_slot writes every entry of a slot
+    # that is read later (tests/core/test_regime.py runs on a buffer of NaN,
+    # bit for bit). Zeroing it cost a new 4-DOF car 0.2 ms per cache (5 MB).
+    real = np.empty(n_real)
     ints = np.zeros(n_int, dtype=np.int64)
     ints[_N_REGIMES] = n_regimes
     ints[_N_SLOTS] = n_slots
