@@ -38,6 +38,8 @@ _FIRST_CALLS = {
 def pytest_configure(config):
     if hasattr(config, "workerinput"):
         return  # a worker: the controller has filled the cache
+    if not getattr(config.option, "numprocesses", None):
+        return  # one process: each test compiles only what it needs
     from halfcar.simulation.jit_cache import is_cached
 
     missing = [command for command in _FIRST_CALLS if not is_cached(command)]

@@ -50,13 +50,14 @@ def _undefined_notes(name, metrics):
             for reason, labels in by_reason.items()]
 
 
-def _say_if_compiling(kernels):
-    """One line on stderr when numba will compile the kernels first (only the
-    first run after installing, or after a kernel changed)."""
+def say_if_compiling(*commands):
+    """One line on stderr when numba will compile the kernels of ``commands``
+    (``"simulate"``, ``"sweep"``) first: only the first run after installing,
+    or after a kernel changed."""
     from halfcar.simulation.jit_cache import is_cached
 
-    if not is_cached(kernels):
-        print("halfcar: compiling the numba kernels (once, about a minute; they are cached "
+    if not all(is_cached(command) for command in commands):
+        print("halfcar: compiling the numba kernels (once, under a minute; they are cached "
               "for later runs) ...", file=sys.stderr, flush=True)
 
 
@@ -76,7 +77,7 @@ def cmd_run(args):
     from halfcar.simulation.simulator import simulate
 
     plan = _plan(args, "run")
-    _say_if_compiling("simulate")
+    say_if_compiling("simulate")
     scenario = plan.scenario
     runs, cases, metrics = [], {}, {}
     progress = Progress(getattr(args, "quiet", False))
@@ -144,7 +145,7 @@ def cmd_sweep(args):
 
     plan = _plan(args, "sweep")
     cluster = DaskRun(args, plan.results)  # --dask, --resume: checked before anything runs
-    _say_if_compiling("sweep")
+    say_if_compiling("sweep")
     progress = Progress(getattr(args, "quiet", False))
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
@@ -201,7 +202,7 @@ def cmd_drive(args):
     from halfcar.io.hdf5 import write_results
 
     plan = _plan(args, "drive")
-    _say_if_compiling("simulate")
+    say_if_compiling("simulate")
     scenario, spec = plan.scenario, plan.drive
     case = scenario.cases[0]
     result = drive(case.vehicle, spec.bumps, spec.design_speed, case.duration, case.dt,
@@ -433,7 +434,7 @@ def cmd_report(args):
     from halfcar.io.report import SECTIONS, write_report
 
     folder = _Path(args.output) if args.output else _Path("results") / "paper-check"
-    _say_if_compiling("sweep")
+    say_if_compiling("sweep")
     progress = Progress(getattr(args, "quiet", False))
     done = []
 

@@ -14,7 +14,7 @@ import signal
 import sys
 
 from halfcar.cli import signals
-from halfcar.cli.commands import BadInput
+from halfcar.cli.commands import BadInput, say_if_compiling
 
 INSTALL_HINT = "pip install 'halfcar[explore]'"
 
@@ -43,11 +43,8 @@ def _design(path):
 
 def _warm(design):
     from halfcar.explore.data import warm
-    from halfcar.simulation.jit_cache import is_cached
 
-    if not (is_cached("simulate") and is_cached("sweep")):
-        print("halfcar: compiling the numba kernels (once, about a minute; they are cached "
-              "for later runs) ...", file=sys.stderr, flush=True)
+    say_if_compiling("simulate", "sweep")
     return warm(design)
 
 

@@ -15,7 +15,7 @@ import contextlib
 import math
 import sys
 
-from halfcar.cli.commands import EXIT_OK, BadInput, _plan, _published, _say_if_compiling
+from halfcar.cli.commands import EXIT_OK, BadInput, _plan, _published, say_if_compiling
 from halfcar.cli.progress import Progress
 from halfcar.io.publish import ResultSet
 
@@ -94,7 +94,7 @@ def cmd_optimize(args):
         except dist.ClusterError as err:
             raise BadInput(str(err)) from None
     plan = _plan(args, "optimize")
-    _say_if_compiling("sweep")
+    say_if_compiling("sweep")
     scenario, spec = plan.scenario, plan.optimize
     case = scenario.cases[0]
     objective = dict(objective=spec.objectives[0]) if len(spec.objectives) == 1 and \

@@ -30,11 +30,12 @@ The kernel rules, stated once
   use ``inline="always"``, which re-types the callee at every call site:
   LLVM inlines the small kernels anyway, and without them a first run
   compiles a quarter faster at the same speed (``benchmarks/cold_start.py``,
-  ``benchmarks/single_run.py``). The one exception is the integrator's body,
-  inlined into its two callers (the Python entry and the sweep's kernel,
-  never both in one command): numba compiles a called kernel on its own and
-  then again, linked, inside its caller, and for the body that second
-  optimisation and emission cost a fifth of a first run. A small kernel
+  ``benchmarks/single_run.py``). The one exception is the integrator,
+  the Python entry of a run, inlined into the sweep's kernel: numba
+  compiles a called kernel on its own and then again, linked, inside its
+  caller. (A run's entry no longer calls it: it is the integrator; numba's
+  inlining copies the inlined function's IR block by block, 5 s of a first
+  run for the integrator.) A small kernel
   called per interval is marked ``jit(always_inline=True)`` instead: LLVM
   inlines it in numba's first, cheap pass, before the reference counts are
   pruned, at no typing cost. The branch-settling block stays inside the

@@ -203,71 +203,38 @@ def _plan_interval(t, k, dt, n_out, t_sched, mb, h_max):
     return mode, t_end, m_steps
 
 
-@jit(entry=True)
-def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster,
-              cache_real, cache_int, out_state, keep_trajectory, metric_params,
-              metric_acc, out_real, out_int):
-    """:func:`integrate_tables` on flat buffers: the integrator's entry from
-    Python (:mod:`halfcar.core.packed`), a dozen arrays to unbox instead of
-    sixty.
+# The Python entry and, inlined by numba, the body of the sweep's kernel:
+# each command compiles it once (halfcar.core's kernel rules).
+@jit(entry=True, inline="always")
+def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster, cache_real,
+              cache_int, out_state, keep_trajectory, metric_params, metric_acc, out_real,
+              out_int):
+    """Integrate an assembled car exactly over ``n_out`` output points.
+
+    The one integrator, for every caller: from Python (:mod:`halfcar.simulation`)
+    and inside numba (the sweep's kernel). It takes the car's and the run's
+    tables in a few flat buffers (:mod:`halfcar.core.packed`), a dozen
+    arrays to unbox from Python instead of sixty, and cuts its named tables
+    (:mod:`halfcar.core.tables`) from them.
 
     Parameters
     ----------
     real_in, int_in : ndarray
         The car's and the run's tables, from
-        :func:`halfcar.core.packed.pack_inputs`.
+        :func:`halfcar.core.packed.pack_inputs` (``pack_tables`` inside
+        numba): the fields below.
     cache_real, cache_int : ndarray
-        A regime cache, from :func:`halfcar.core.regime.new_cache_buffers`.
-    dt, n_out, bracket_fraction, max_cluster, out_state, keep_trajectory
-        As in :func:`integrate_tables`.
-    metric_params, metric_acc
-        As in :func:`integrate_tables`.
+        A regime cache, from :func:`halfcar.core.regime.new_cache_buffers`,
+        for this assembly and its observers, ``dt`` and
+        ``bracket_fraction``; filled as regimes are met and reusable across
+        runs.
     out_real, out_int : ndarray, shapes (OUT_REAL_HEAD + 3 capacity,),
             (OUT_INT_HEAD + ne + 4 capacity,)
-        Written: ``fail_time`` then the float event buffer; ``counts``,
-        ``branch_start`` then the integer event buffer (rows as in
-        :func:`integrate_tables`, each ``capacity`` long).
+        Written: ``fail_time`` then the float event buffer ``events``;
+        ``counts``, ``branch_start`` then the integer event buffer
+        ``event_ids`` (rows below, each ``capacity`` long).
 
-    Returns
-    -------
-    int
-        Status code.
-    """
-    car, run = unpack_inputs(real_in, int_in)
-    cache = cache_views(cache_real, cache_int)
-    ne = int_in[INPUT_NE]
-    capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
-    fail_time = out_real[0:OUT_REAL_HEAD]
-    events, at = cut2(out_real, OUT_REAL_HEAD, 3, capacity, 1)
-    counts = out_int[0:OUT_INT_HEAD]
-    branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + ne]
-    event_ids, at = cut2(out_int, OUT_INT_HEAD + ne, 4, capacity, 1)
-    return integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
-                            out_state, keep_trajectory, metric_params, metric_acc,
-                            branch_start, events, event_ids, counts, fail_time)
-
-
-# Inlined by numba into its two callers (integrate, the sweep's kernel), each
-# compiled by its own command: compiled on its own, the body would be
-# optimised and emitted twice in a first run (halfcar.core's kernel rules).
-@jit(inline="always")
-def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
-                     out_state, keep_trajectory, metric_params, metric_acc,
-                     branch_start, events, event_ids, counts, fail_time):
-    """Integrate an assembled car exactly over ``n_out`` output points.
-
-    The one integrator, for every caller: from Python through
-    :func:`integrate` (flat buffers), inside numba (the sweep's kernel)
-    directly on the tables.
-
-    Parameters
-    ----------
-    car : CarTables
-        The assembled car (:mod:`halfcar.core.tables`), fields below.
-    run : RunTables
-        The run's start state and road schedule, fields below.
-
-    Fields of ``car``:
+    Fields of the car's tables (:class:`halfcar.core.tables.CarTables`):
 
     minv : ndarray, shape (nq, nq)
         Inverse mass matrix.
@@ -293,7 +260,7 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     nominal_branch : ndarray of int, shape (ne,)
         Initial guess of each branch (settled at ``t = 0``).
 
-    Fields of ``run``:
+    Fields of the run's tables (:class:`halfcar.core.tables.RunTables`):
 
     q0, qd0 : ndarray, shape (nq,)
         State at ``t = 0-`` (m, m/s).
@@ -317,10 +284,6 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
         Cluster limit: most switching events before the integrator completes
         one interval without a switch (a guard against a future element
         whose force law is discontinuous; continuous ones never reach it).
-    cache : RegimeCache
-        Regime cache (:func:`halfcar.core.regime.cache_views`), for this
-        assembly and its observers, ``dt`` and ``bracket_fraction``; filled
-        as regimes are met and reusable across runs.
     out_state : ndarray, shape (n_out, 2 nq), C-contiguous
         Written when ``keep_trajectory``: ``[q - E y, q' - E y']`` at each
         output time (after any jump); the caller adds back the road, known
@@ -335,6 +298,9 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     metric_acc : ndarray, shape (ACC_SIZE,)
         Written when on, from :func:`halfcar.core.metrics.new_metric_acc`'s
         state.
+
+    The sections of ``out_real`` and ``out_int``:
+
     branch_start : ndarray of int, shape (ne,)
         Written: the branches at ``t = 0+``; later ones follow from the
         switching events.
@@ -358,6 +324,14 @@ def integrate_tables(car, run, dt, n_out, bracket_fraction, max_cluster, cache,
     int
         Status code (:mod:`halfcar.core.status`).
     """
+    car, run = unpack_inputs(real_in, int_in)
+    cache = cache_views(cache_real, cache_int)
+    capacity = (out_real.shape[0] - OUT_REAL_HEAD) // 3
+    fail_time = out_real[0:OUT_REAL_HEAD]
+    events, at = cut2(out_real, OUT_REAL_HEAD, 3, capacity, 1)
+    counts = out_int[0:OUT_INT_HEAD]
+    branch_start = out_int[OUT_INT_HEAD:OUT_INT_HEAD + int_in[INPUT_NE]]
+    event_ids, at = cut2(out_int, OUT_INT_HEAD + int_in[INPUT_NE], 4, capacity, 1)
     (minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp, br_has_guard,
      br_guard_row, obs_row, obs_value_row, offset, branch0) = car
     q0, qd0, road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_jump, sch_slope = run

@@ -122,10 +122,11 @@ def jit(*args, parallel=False, **overrides):
     numba's own inlining (``inline="always"``) re-types the callee at every
     call site (measured: a quarter of the compile time of a first run for the
     small kernels, at no speed, LLVM inlining them anyway). It is used once:
-    the integrator's body (:func:`halfcar.core.integrator.integrate_tables`)
-    is inlined into its two callers, each compiled by a different command,
-    so its code is compiled and optimised once in a command, not once on its
-    own and again inside its caller.
+    the integrator (:func:`halfcar.core.integrator.integrate`), the Python
+    entry of a run, is inlined into the sweep's kernel, so a sweep compiles
+    and optimises its code once, inside the kernel, not once on its own and
+    again linked into the kernel (and its constant arguments prune what a
+    sweep never runs).
     ``always_inline=True`` is LLVM's: the kernel's code is marked for LLVM to
     inline into its callers in numba's first, cheap pass, before numba prunes
     reference counts. numba increments and decrements the count of each array

@@ -35,7 +35,7 @@ def jump_damping(e, branch0, dy, z, elem_b, n_branch, br_imp, br_has_guard, br_g
         Absolute state before the jump (road entries at ``t-``).
     elem_b, n_branch, br_imp, br_has_guard, br_guard_row
         The element tables (absolute guard rows), as in
-        :func:`halfcar.core.integrator.integrate_tables`.
+        :func:`halfcar.core.integrator.integrate`.
     nq, nr : int
         Coordinates and road inputs.
 

@@ -27,7 +27,7 @@ def reconstruct(state, dt, offset, minv, elem_a, elem_b, br_k, br_c, br_f0,
     offset : ndarray, shape (nq, nr)
         ``E``.
     minv, elem_a, elem_b, br_k, br_c, br_f0
-        The assembly's tables (see :func:`halfcar.core.integrator.integrate_tables`).
+        The assembly's tables (see :func:`halfcar.core.integrator.integrate`).
     road_y0, road_slope0, sch_t, sch_axle, sch_height, sch_slope
         The road schedule.
     branch_start : ndarray of int, shape (ne,)

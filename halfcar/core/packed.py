@@ -8,8 +8,8 @@ int64 buffers, and :func:`halfcar.core.integrator.integrate` cuts the views
 inside numba, where a view costs a reference count. :func:`pack_tables`
 writes the buffers (from Python through :func:`pack_inputs`) and
 :func:`unpack_inputs` cuts them: the layout is written here once, in these
-two. Kernels called inside numba (the sweep) call
-:func:`halfcar.core.integrator.integrate_tables` on the tables themselves.
+two. The sweep's kernel packs each run's tables with :func:`pack_tables`
+inside numba.
 
 Buffer layouts (C-ordered arrays one after the other)::
 
@@ -26,7 +26,7 @@ Buffer layouts (C-ordered arrays one after the other)::
                      int64 [counts (3), branch_start (ne), event_ids (4, capacity)]
 
 (``N = 2 nq + 2 nr + 1``; shapes and units as in
-:func:`halfcar.core.integrator.integrate_tables`.)
+:func:`halfcar.core.integrator.integrate`.)
 """
 
 import numpy as np

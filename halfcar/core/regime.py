@@ -144,7 +144,7 @@ def fill_slot(slot, branch, minv, elem_a, elem_b, offset, br_k, br_c, br_f0,
 
     All rows and the generator are in relative coordinates (guard and
     observer rows already transformed by ``T^-1``). ``cache`` is the tuple
-    made by :func:`new_cache`.
+    of :func:`cache_views`.
 
     The bracket, the longest interval over which guards are tested only at
     its ends, is ``h_max = bracket_fraction * 2 pi / rho`` (``rho`` the
@@ -424,12 +424,3 @@ def cache_views(real, ints):
                        slot_mb, slot_hmax, slot_order, slot_ng, slot_gelem, slot_gtarget,
                        slot_grow, slot_gdrow, slot_gdabs, slot_gser, slot_vser, slot_steps,
                        slot_gram, slot_cols)
-
-
-@jit
-def new_cache(n_branch, n_coordinates, n_road, n_guards, n_observers, max_slots):
-    """Allocate a regime cache: the tuple of :func:`cache_views` on fresh
-    buffers (:func:`new_cache_buffers`), for callers inside numba."""
-    real, ints = new_cache_buffers(n_branch, n_coordinates, n_road, n_guards,
-                                   n_observers, max_slots)
-    return cache_views(real, ints)

@@ -15,10 +15,11 @@ road schedule is built here per speed (rear delayed by l/v).
 
 import numpy as np
 
-from .integrator import integrate_tables
+from .integrator import integrate
 from .jit import jit
 from . import metrics as mt
-from .regime import new_cache
+from .packed import OUT_INT_HEAD, OUT_REAL_HEAD, pack_tables
+from .regime import new_cache_buffers
 from .schedule import road_schedule
 from .tables import CarTables, RunTables
 
@@ -41,7 +42,7 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
     minv : ndarray, shape (D, nq, nq)
         Per design: inverse mass matrix.
     elem_a, elem_b, n_branch, br_f0, br_has_guard, br_guard_row
-        Shared element tables (see :func:`halfcar.core.integrator.integrate_tables`).
+        Shared element tables (see :func:`halfcar.core.integrator.integrate`).
     obs_row, obs_value_row : ndarray, shape (D, no, N)
         Per design: the observers of a metrics run (:mod:`halfcar.core.metrics`),
         then those of its ride metrics (:mod:`halfcar.core.ride`).
@@ -104,13 +105,12 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
         t_br_f0, t_has_guard, t_guard_row = br_f0.copy(), br_has_guard.copy(), br_guard_row.copy()
         t_obs_row, t_obs_value_row = obs_row[d].copy(), obs_value_row[d].copy()
         t_keys, t_left, t_right, t_slope = keys.copy(), left.copy(), right.copy(), slope.copy()
-        cache = new_cache(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs, max_slots)
+        cache_real, cache_int = new_cache_buffers(t_n_branch, nq, nr, 2 * ne + n_obs, n_obs,
+                                                  max_slots)
         no_trajectory = np.empty((0, 2 * nq))
-        events = np.empty((3, _EVENT_RING))
-        event_ids = np.empty((4, _EVENT_RING), dtype=np.int64)
-        counts = np.zeros(3, dtype=np.int64)
-        fail_time = np.zeros(1)
-        branch_start = np.zeros(ne, dtype=np.int64)
+        # Events and extrema in rings (a metrics run keeps only the newest).
+        out_real = np.empty(OUT_REAL_HEAD + 3 * _EVENT_RING)
+        out_int = np.empty(OUT_INT_HEAD + ne + 4 * _EVENT_RING, dtype=np.int64)
         init_h = np.zeros(2)
         init_r = np.zeros(2)
         sch_t = np.empty(2 * p)
@@ -146,9 +146,10 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             # No output grid: two outputs, at 0 and at the end.
             run = RunTables(q0, qd0, init_h, init_r, sch_t[:ns], sch_axle[:ns],
                             sch_height[:ns], sch_jump[:ns], sch_rate[:ns])
-            code = integrate_tables(
-                car, run, duration, 2, bracket_fraction, max_cluster, cache, no_trajectory,
-                False, params, macc, branch_start, events, event_ids, counts, fail_time)
+            real_in, int_in = pack_tables(car, run)
+            code = integrate(real_in, int_in, duration, 2, bracket_fraction, max_cluster,
+                             cache_real, cache_int, no_trajectory, False, params, macc,
+                             out_real, out_int)
             status[d, j] = code
             flags[d, j] = mt.finish(macc, params, height, finished)
             for c in range(mt.N_FINISHED):

@@ -4,7 +4,7 @@ regime cache.
 Named tuples of arrays: numba passes them at the cost of their members
 (unboxed once at the Python boundary, a reference count inside), and a
 field is read by name at no cost, so a kernel takes three of them instead
-of forty positional arrays. Shapes and units: :func:`halfcar.core.integrator.integrate_tables`.
+of forty positional arrays. Shapes and units: :func:`halfcar.core.integrator.integrate`.
 
 The kernel rules: :mod:`halfcar.core`.
 """
