@@ -330,6 +330,9 @@ def test_sweep_file_round_trip(swept, tmp_path):
         assert set(found) == expected
         assert found["axes/third"].attrs["name"] == "dynamic_index"
         assert same(found["road_profile/height"][()], result.road.points()[1])
+        # The grids: byte shuffle, then gzip (standard filters, lossless).
+        for key in [f"metrics/{k}" for k in result.metrics] + ["status", "flags"]:
+            assert (found[key].compression, found[key].shuffle) == ("gzip", True), key
 
 
 def test_a_run_written_without_metrics_reads_back_without_them(tmp_path):
