@@ -45,6 +45,10 @@ The kernel rules, stated once
   numba's Python and C wrappers (:mod:`.jit`), and a call to it from Python
   (the tests) goes to a twin compiled with them.
   ``tests/core/test_jit.py`` runs the commands and checks no twin was made.
+- **LLVM's O1 unless a kernel is marked.** The speed is in the small
+  kernels, optimised on their own and then again inside their callers; at
+  O1 the benchmarks run as fast as at O3, the same bits, and a first run
+  compiles 10-15 % faster. The sweep's kernel is ``jit(opt=3)``.
 - **Caches notice only their own file.** numba's on-disk cache notices a
   change to the file that defines a kernel, not to the kernels it calls from
   other files: after editing a core module, delete the cached kernels

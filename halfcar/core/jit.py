@@ -22,16 +22,25 @@ wrappers (a first run compiled about a tenth faster,
 ``benchmarks/cold_start.py``). A test calling an inner kernel from Python
 gets its :attr:`InnerKernel.python_twin`, the same function compiled once more
 with wrappers, cached under keys of its own.
+
+LLVM's O1 by default: the kernels a kernel calls were optimised on their own
+before LLVM optimises the caller's module (which holds them) again, and the
+benchmarks run as fast at O1 as at numba's O3 (same bits), while a first run
+compiles 10-15 % faster. The sweep's kernel, whose loop is the sweep, is
+marked ``opt=3`` (4 % faster per design).
 """
 
 import numba
-from numba.core import types
+from numba.core import config, types
 from numba.core.caching import FunctionCache
+from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
 
 # fastmath would let LLVM reassociate sums: faster, but results would then
 # depend on the CPU and the compiler, and "same inputs, same outputs" is a rule.
 _OPTIONS = dict(nopython=True, fastmath=False, error_model="numpy")
+# numba's optimisation level as started (3 unless NUMBA_OPT says otherwise).
+_NUMBA_OPT = int(config.OPT)
 
 
 class Kernel(CPUDispatcher):
@@ -40,6 +49,22 @@ class Kernel(CPUDispatcher):
     marked for LLVM to inline into its callers."""
 
     always_inline = False
+    opt = None
+
+    def compile(self, sig):
+        # numba reads its optimisation level when it builds each pass
+        # manager, under the compiler lock: each kernel compiles at its own
+        # level (a kernel compiled while its caller compiles too), never
+        # above the one numba was started with (NUMBA_OPT). The machine
+        # code generator keeps numba's level.
+        with global_compiler_lock:
+            saved = config.OPT
+            level = _NUMBA_OPT if self.opt is None else min(_NUMBA_OPT, self.opt)
+            config.OPT = type(saved)(level)
+            try:
+                return super().compile(sig)
+            finally:
+                config.OPT = saved
 
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)
@@ -90,6 +115,7 @@ class InnerKernel(Kernel):
                            no_cfunc_wrapper=False)
             twin = Kernel(py_func=self.py_func, locals={}, targetoptions=options)
             twin.always_inline = self.always_inline
+            twin.opt = self.opt
             if self._cache_enabled:
                 twin._cache = _TwinCache(self.py_func)
             self._twin = twin
@@ -100,6 +126,7 @@ def _compile(func, options):
     cache = options.pop("cache", True)
     always_inline = options.pop("always_inline", False)
     entry = options.pop("entry", False)
+    opt = options.pop("opt", 1)
     if entry:
         kernel = Kernel(py_func=func, locals={}, targetoptions=options)
     else:
@@ -107,6 +134,7 @@ def _compile(func, options):
         kernel = InnerKernel(py_func=func, locals={}, targetoptions=options)
         kernel._cache_enabled = cache
     kernel.always_inline = always_inline
+    kernel.opt = opt
     if cache:
         kernel.enable_caching()
     return kernel
@@ -118,7 +146,8 @@ def jit(*args, parallel=False, **overrides):
     Usable bare (``@jit``) or with options (``@jit(parallel=True)``;
     ``cache=False`` for a kernel that must compile in every process, as in
     the tests of this wrapper; ``entry=True`` for a kernel the package calls
-    from Python, see the module's docstring).
+    from Python, see the module's docstring; ``opt=3`` for LLVM's O3 instead
+    of the default O1, never above numba's own level, ``NUMBA_OPT``).
     numba's own inlining (``inline="always"``) re-types the callee at every
     call site (measured: a quarter of the compile time of a first run for the
     small kernels, at no speed, LLVM inlining them anyway). It is used once:

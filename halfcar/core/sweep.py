@@ -28,7 +28,7 @@ N_METRICS = mt.N_FINISHED
 _EVENT_RING = 256
 
 
-@jit(nogil=True, entry=True)
+@jit(nogil=True, entry=True, opt=3)
 def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
                   br_has_guard, br_guard_row, obs_row, obs_value_row, offset,
                   nominal_branch, wheelbase, speeds, keys, left, right, slope,

@@ -213,3 +213,54 @@ def test_the_commands_call_no_inner_kernel_from_python():
                           cwd=ROOT, timeout=900)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "[]"
+
+
+# ---- optimisation level per kernel ----
+# Kernels compile at LLVM's O1 (the kernels they call were already optimised
+# on their own): the same speed in the benchmarks, a first run 10-15 %
+# faster. The sweep's kernel, whose loop is the sweep, is marked opt=3.
+# LLVM's passes tell the levels apart: global value numbering (GVNPass)
+# runs from O2 up.
+
+def _doubled(a, out):
+    for i in range(a.shape[0]):
+        out[i] = 2.0 * a[i]
+
+
+def _passes_run(dispatcher):
+    (cres,) = dispatcher.overloads.values()
+    return {record.pass_name for timings in cres.metadata["llvm_pass_timings"]
+            for record in timings.timings.list_records()}
+
+
+@pytest.fixture
+def pass_timings(monkeypatch):
+    from numba.core import config
+
+    monkeypatch.setattr(config, "LLVM_PASS_TIMINGS", 1)
+
+
+def test_a_kernel_compiles_at_o1_unless_marked(pass_timings):
+    default = jit(cache=False, entry=True)(_doubled)
+    marked = jit(cache=False, entry=True, opt=3)(_doubled)
+    a = np.arange(16.0)
+    for kernel in (default, marked):
+        out = np.empty(16)
+        kernel(a, out)
+        assert np.array_equal(out, 2.0 * a)
+    assert "GVNPass" in _passes_run(marked)
+    assert "GVNPass" not in _passes_run(default) and "InstCombinePass" in _passes_run(default)
+
+
+def test_a_kernel_compiled_inside_a_marked_one_keeps_its_own_level(pass_timings):
+    inner = jit(cache=False)(_doubled)
+
+    @jit(cache=False, entry=True, opt=3)
+    def caller(a, out):
+        inner(a, out)
+
+    a, out = np.arange(16.0), np.empty(16)
+    caller(a, out)
+    assert np.array_equal(out, 2.0 * a)
+    assert "GVNPass" in _passes_run(caller)
+    assert "GVNPass" not in _passes_run(inner)
