@@ -30,7 +30,6 @@ compiles 10-15 % faster. The sweep's kernel, whose loop is the sweep, is
 marked ``opt=3`` (4 % faster per design).
 """
 
-import numba
 from numba.core import config, types
 from numba.core.caching import FunctionCache
 from numba.core.compiler_lock import global_compiler_lock
@@ -101,6 +100,7 @@ class InnerKernel(Kernel):
     """
 
     _twin = None
+    _cache_enabled = False
 
     def __call__(self, *args, **kws):
         return self.python_twin(*args, **kws)
