@@ -9,6 +9,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,9 @@ import halfcar as hc
 # On an empty cache every xdist worker would compile the same kernels (the
 # simulation's and the sweep's, some 40 s each) side by side. Instead the
 # controller compiles each command's kernels in a process of its own, the
-# two processes side by side, and the workers start on a full cache.
+# two processes side by side, sharing the kernels both need (each compiles
+# those it reaches first: halfcar.simulation.parallel_compile.join), and the
+# workers start on a full cache.
 _FIRST_CALLS = {
     "simulate": ("from halfcar.simulation.simulator import run_metrics; "
                  "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper(2e3, 6e2)), "
@@ -50,15 +53,18 @@ def pytest_configure(config):
         [str(root), os.environ.get("PYTHONPATH", "")]))
     print(f"conftest: compiling the numba kernels of {', '.join(missing)} "
           "(once, side by side) ...", file=sys.stderr, flush=True)
-    procs = [subprocess.Popen([sys.executable, "-c", "import numpy as np, halfcar as hc; "
-                               + _FIRST_CALLS[command]], env=env, cwd=root,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-             for command in missing]
-    for command, proc in zip(missing, procs):
-        _, err = proc.communicate()
-        if proc.returncode != 0:
-            # The tests will meet the failure themselves; say what it was.
-            print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
+    with tempfile.TemporaryDirectory(prefix="halfcar-compile-") as claims:
+        share = ("from halfcar.simulation.parallel_compile import join; "
+                 f"join({claims!r}, {tuple(missing)!r}); ")
+        procs = [subprocess.Popen([sys.executable, "-c", "import numpy as np, halfcar as hc; "
+                                   + share + _FIRST_CALLS[command]], env=env, cwd=root,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                 for command in missing]
+        for command, proc in zip(missing, procs):
+            _, err = proc.communicate()
+            if proc.returncode != 0:
+                # The tests will meet the failure themselves; say what it was.
+                print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
 
 SEDAN_MASS = 1500.0
 SEDAN_A1 = 1.144

@@ -55,8 +55,11 @@ def say_if_compiling(*commands):
     (``"simulate"``, ``"sweep"``) first: only the first run after installing,
     or after a kernel changed."""
     from halfcar.simulation.jit_cache import is_cached
+    from halfcar.simulation.parallel_compile import start_helper
 
-    if not all(is_cached(command) for command in commands):
+    missing = [command for command in commands if not is_cached(command)]
+    if missing:
+        start_helper(missing[0])
         print("halfcar: compiling the numba kernels (once, under a minute; they are cached "
               "for later runs) ...", file=sys.stderr, flush=True)
 

@@ -28,6 +28,12 @@ before LLVM optimises the caller's module (which holds them) again, and the
 benchmarks run as fast at O1 as at numba's O3 (same bits), while a first run
 compiles 10-15 % faster. The sweep's kernel, whose loop is the sweep, is
 marked ``opt=3`` (4 % faster per design).
+
+A first run compiles on two cores: :data:`compile_hook`, set by
+:mod:`halfcar.simulation.parallel_compile` while a helper process compiles
+some of a command's kernels, is asked before each compile whether another
+process has that kernel in hand (then it waits, and numba loads the kernel
+from its cache).
 """
 
 from numba.core import config, types
@@ -40,6 +46,12 @@ from numba.core.registry import CPUDispatcher
 _OPTIONS = dict(nopython=True, fastmath=False, error_model="numpy")
 # numba's optimisation level as started (3 unless NUMBA_OPT says otherwise).
 _NUMBA_OPT = int(config.OPT)
+
+#: Called as ``compile_hook(kernel, args)`` before a kernel compiles (or
+#: loads) a signature, while a first run compiles on two cores
+#: (:mod:`halfcar.simulation.parallel_compile`); None otherwise. What it
+#: returns, if not None, is called once that compile is over.
+compile_hook = None
 
 
 class Kernel(CPUDispatcher):
@@ -56,14 +68,20 @@ class Kernel(CPUDispatcher):
         # level (a kernel compiled while its caller compiles too), never
         # above the one numba was started with (NUMBA_OPT). The machine
         # code generator keeps numba's level.
-        with global_compiler_lock:
-            saved = config.OPT
-            level = _NUMBA_OPT if self.opt is None else min(_NUMBA_OPT, self.opt)
-            config.OPT = type(saved)(level)
-            try:
-                return super().compile(sig)
-            finally:
-                config.OPT = saved
+        hook = compile_hook
+        over = None if hook is None else hook(self, sig)
+        try:
+            with global_compiler_lock:
+                saved = config.OPT
+                level = _NUMBA_OPT if self.opt is None else min(_NUMBA_OPT, self.opt)
+                config.OPT = type(saved)(level)
+                try:
+                    return super().compile(sig)
+                finally:
+                    config.OPT = saved
+        finally:
+            if over is not None:
+                over()
 
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)

@@ -31,20 +31,46 @@ def test_an_empty_cache_is_seen(tmp_path):
         assert out.stdout.strip() == "False", out.stderr
 
 
-@pytest.mark.slow  # a sweep's kernels compiled from an empty cache: about 45 s
-def test_after_a_first_sweep_the_next_says_nothing(tmp_path):
-    # The notice names what a command will compile: once a sweep has run
-    # on an empty cache, the sweep's kernels are all cached (a kernel listed
-    # for it that a sweep never calls would repeat the notice forever).
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), PYTHONPATH=str(ROOT))
+@pytest.mark.parametrize("command", ["simulate", "sweep"])
+def test_the_notice_checks_the_kernels_a_command_uses(command):
+    # The notice names what a command will compile: each kernel it checks
+    # must be one the command calls from Python (then numba caches it), or
+    # the notice would repeat forever after a first run. Oracle: a fresh
+    # process on the suite's warm cache, after one call of the command,
+    # lists the kernels with a signature (loaded or compiled there); the
+    # checked kernels must be among them. (Filling an empty cache is
+    # numba's own caching, timed by benchmarks/cold_start.py.)
+    call = {"simulate": "hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2).front_acceleration",
+            "sweep": ("sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), "
+                      "duration=2.0, progress=False)")}[command]
     code = ("import numpy as np, halfcar as hc; "
             "from halfcar.analysis.sweep import sweep; "
-            "from halfcar.simulation.jit_cache import is_cached; "
+            "from halfcar.simulation.jit_cache import _kernels; "
             "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)), "
             "hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0); "
-            "before = is_cached('sweep'); "
-            "sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), duration=2.0); "
-            "print(before, is_cached('sweep'))")
+            f"{call}; "
+            f"print([bool(k.signatures) for k in _kernels({command!r})])")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True, cwd=ROOT)
-    assert out.stdout.split()[-2:] == ["False", "True"], out.stderr
+    used = out.stdout.strip().splitlines()[-1]
+    assert used.startswith("[True") and "False" not in used, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("empty", [True, False])
+def test_a_first_run_starts_the_compile_helper(tmp_path, empty):
+    # The notice's caller starts the helper of the first command lacking its
+    # kernels (halfcar.simulation.parallel_compile), and only then. Oracle:
+    # the calls it makes, recorded in a fresh process on an empty cache and
+    # on the suite's warm one.
+    code = ("from halfcar.simulation import parallel_compile as pc; calls = []; "
+            "pc.start_helper = lambda command, plan_file=None: calls.append(command); "
+            "from halfcar.cli.commands import say_if_compiling; "
+            "say_if_compiling('simulate', 'sweep'); print(calls)")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if empty:
+        env["NUMBA_CACHE_DIR"] = str(tmp_path)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip() == ("['simulate']" if empty else "[]"), out.stderr
+    assert ("compiling the numba kernels" in out.stderr) == empty
