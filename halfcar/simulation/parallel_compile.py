@@ -244,7 +244,7 @@ def start_helper(command, plan_file=None):
     directory = tempfile.mkdtemp(prefix="halfcar-compile-")
     helper = subprocess.Popen(
         [sys.executable, "-m", "halfcar.simulation.parallel_compile", "--helper", command,
-         directory, plan_file],
+         directory, plan_file, str(os.getpid())],
         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     claims = _install(Claims(directory, plan, helper))
     for name, args in load_plan(command, "first", plan_file):
@@ -261,8 +261,15 @@ def join(directory, commands):
     return _install(Claims(directory, list(plan.items())))
 
 
-def _run_helper(command, directory, plan_file):
+def _run_helper(command, directory, plan_file, parent):
+    # The command's pid, passed on: if it died before this process got here,
+    # os.getppid() would already name another.
+    parent = int(parent)
     for name, args in load_plan(command, plan_file=plan_file):
+        if os.getppid() != parent:
+            # The command was killed (no exit handler ran): its claims go too.
+            shutil.rmtree(directory, ignore_errors=True)
+            return
         if not os.path.isdir(directory):
             return  # the command ended
         if not _claim(directory, name):
@@ -333,7 +340,7 @@ def record():
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--helper"]:
-        _run_helper(*sys.argv[2:5])
+        _run_helper(*sys.argv[2:6])
     elif sys.argv[1:] == ["--record"]:
         record()
         print(f"wrote {PLAN_FILE}")

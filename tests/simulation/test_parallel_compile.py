@@ -188,3 +188,26 @@ print(hits, misses, os.path.exists(directory), jit.compile_hook is None)
                          cwd=ROOT, timeout=600)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split("\n")[-2] == "[1, 1] [0, 0] False True", out.stdout + out.stderr
+
+
+def test_a_helper_whose_command_was_killed_removes_the_claims(tmp_path):
+    # kill -9 of the command runs no exit handler: the helper sees its parent
+    # gone before its next kernel, removes the claims and ends.
+    plan = {"demo": {"first": [], "helper": [
+        e for e in json.loads(pc.PLAN_FILE.read_text())["simulate"]["helper"]
+        if e["kernel"].rsplit(".", 1)[1] in ("set_params", "reset_metric_acc")]}}
+    (tmp_path / "plan.json").write_text(json.dumps(plan))
+    claims = tmp_path / "claims"
+    claims.mkdir()
+    command = ("import os, subprocess, sys; "
+               "subprocess.Popen([sys.executable, '-m', 'halfcar.simulation.parallel_compile', "
+               f"'--helper', 'demo', {str(claims)!r}, {str(tmp_path / 'plan.json')!r}, "
+               "str(os.getpid())]); "
+               "os.kill(os.getpid(), 9)")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(ROOT))
+    killed = subprocess.run([sys.executable, "-c", command], env=env, cwd=ROOT)
+    assert killed.returncode == -9
+    deadline = time.monotonic() + 60.0
+    while claims.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not claims.exists()
