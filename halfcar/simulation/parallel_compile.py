@@ -135,6 +135,16 @@ def _kernel(name):
     return getattr(importlib.import_module(module), attr)
 
 
+def _compile_quietly(name, args):
+    """Compile a planned kernel; a plan gone stale (the kernel renamed, its
+    arguments changed) costs nothing but the try: whoever calls the kernel
+    compiles it for the types it is called with."""
+    try:
+        _kernel(name).compile(args)
+    except Exception:  # noqa: BLE001 -- an optimisation, never a failure
+        pass
+
+
 def load_plan(command, part="helper", plan_file=None):
     """``[(kernel name, argument types)]`` of ``command``'s ``part`` of the
     plan (``"first"``, ``"helper"``) in ``plan_file`` (default
@@ -242,13 +252,17 @@ def start_helper(command, plan_file=None):
             or os.environ.get(HELPER_SWITCH) == "0":
         return None
     directory = tempfile.mkdtemp(prefix="halfcar-compile-")
-    helper = subprocess.Popen(
-        [sys.executable, "-m", "halfcar.simulation.parallel_compile", "--helper", command,
-         directory, plan_file, str(os.getpid())],
-        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        helper = subprocess.Popen(
+            [sys.executable, "-m", "halfcar.simulation.parallel_compile", "--helper", command,
+             directory, plan_file, str(os.getpid())],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:  # no process to be had: one core it is
+        shutil.rmtree(directory, ignore_errors=True)
+        return None
     claims = _install(Claims(directory, plan, helper))
     for name, args in load_plan(command, "first", plan_file):
-        _kernel(name).compile(args)
+        _compile_quietly(name, args)
     return claims
 
 
@@ -275,7 +289,7 @@ def _run_helper(command, directory, plan_file, parent):
         if not _claim(directory, name):
             continue
         try:
-            _kernel(name).compile(args)
+            _compile_quietly(name, args)
         finally:
             _mark_done(_done_path(directory, name))
 

@@ -211,3 +211,34 @@ def test_a_helper_whose_command_was_killed_removes_the_claims(tmp_path):
     while claims.exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not claims.exists()
+
+
+def test_a_stale_plan_costs_time_never_a_failure(tmp_path):
+    # A plan recorded before a kernel's arguments changed (here: one argument
+    # too few for the command's first kernel, a kernel that no longer
+    # exists for the helper): the command still runs, and compiles the
+    # kernel itself for the types it calls it with.
+    entry = next(e for e in json.loads(pc.PLAN_FILE.read_text())["simulate"]["helper"]
+                 if e["kernel"].endswith(".set_params"))
+    stale = dict(entry, args=entry["args"][:-1])
+    plan = {"demo": {"first": [stale], "helper": [
+        {"kernel": "halfcar.core.metrics.no_such_kernel", "args": ["float64"]}, entry]}}
+    (tmp_path / "plan.json").write_text(json.dumps(plan))
+    code = f"""
+import os
+import numpy as np
+from halfcar.core import metrics
+from halfcar.simulation import parallel_compile as pc
+os.cpu_count = lambda: 2
+claims = pc.start_helper("demo", {str(tmp_path / 'plan.json')!r})
+params = np.empty(metrics.N_PARAMS)
+metrics.set_params(params, 1.0, 1.2, 1.0, 1.0, 0.05, 0.0)
+claims.other.wait(timeout=300)
+claims.close()
+print(params[metrics.EVENT_STOP], claims.other.returncode)
+"""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         cwd=ROOT, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["2.2", "0"], out.stdout + out.stderr
