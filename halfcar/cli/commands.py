@@ -50,16 +50,20 @@ def _undefined_notes(name, metrics):
             for reason, labels in by_reason.items()]
 
 
-def say_if_compiling(*commands):
+def say_if_compiling(*commands, helper=True):
     """One line on stderr when numba will compile the kernels of ``commands``
     (``"simulate"``, ``"sweep"``) first: only the first run after installing,
-    or after a kernel changed."""
+    or after a kernel changed. Then, with ``helper``, a helper process
+    compiles the first such command's planned kernels beside this one
+    (:mod:`halfcar.simulation.parallel_compile`); not for a sweep that a
+    Dask cluster runs, whose workers compile their own."""
     from halfcar.simulation.jit_cache import is_cached
     from halfcar.simulation.parallel_compile import start_helper
 
     missing = [command for command in commands if not is_cached(command)]
     if missing:
-        start_helper(missing[0])
+        if helper:
+            start_helper(missing[0])
         print("halfcar: compiling the numba kernels (once, under a minute; they are cached "
               "for later runs) ...", file=sys.stderr, flush=True)
 
@@ -148,7 +152,7 @@ def cmd_sweep(args):
 
     plan = _plan(args, "sweep")
     cluster = DaskRun(args, plan.results)  # --dask, --resume: checked before anything runs
-    say_if_compiling("sweep")
+    say_if_compiling("sweep", helper=cluster.address is None)
     progress = Progress(getattr(args, "quiet", False))
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]

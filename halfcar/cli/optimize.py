@@ -94,7 +94,7 @@ def cmd_optimize(args):
         except dist.ClusterError as err:
             raise BadInput(str(err)) from None
     plan = _plan(args, "optimize")
-    say_if_compiling("sweep")
+    say_if_compiling("sweep", helper=address is None)
     scenario, spec = plan.scenario, plan.optimize
     case = scenario.cases[0]
     objective = dict(objective=spec.objectives[0]) if len(spec.objectives) == 1 and \

@@ -57,20 +57,20 @@ def test_the_notice_checks_the_kernels_a_command_uses(command):
     assert used.startswith("[True") and "False" not in used, out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("empty", [True, False])
-def test_a_first_run_starts_the_compile_helper(tmp_path, empty):
+@pytest.mark.parametrize("empty, helper", [(True, True), (False, True), (True, False)])
+def test_a_first_run_starts_the_compile_helper(tmp_path, empty, helper):
     # The notice's caller starts the helper of the first command lacking its
-    # kernels (halfcar.simulation.parallel_compile), and only then. Oracle:
-    # the calls it makes, recorded in a fresh process on an empty cache and
-    # on the suite's warm one.
+    # kernels (halfcar.simulation.parallel_compile), only then, and not when
+    # told not to (a sweep on a Dask cluster). Oracle: the calls it makes,
+    # recorded in a fresh process on an empty cache and on the suite's warm one.
     code = ("from halfcar.simulation import parallel_compile as pc; calls = []; "
             "pc.start_helper = lambda command, plan_file=None: calls.append(command); "
             "from halfcar.cli.commands import say_if_compiling; "
-            "say_if_compiling('simulate', 'sweep'); print(calls)")
+            f"say_if_compiling('simulate', 'sweep', helper={helper}); print(calls)")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     if empty:
         env["NUMBA_CACHE_DIR"] = str(tmp_path)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True, cwd=ROOT)
-    assert out.stdout.strip() == ("['simulate']" if empty else "[]"), out.stderr
+    assert out.stdout.strip() == ("['simulate']" if empty and helper else "[]"), out.stderr
     assert ("compiling the numba kernels" in out.stderr) == empty
