@@ -251,14 +251,16 @@ def start_helper(command, plan_file=None):
     if not plan or (os.cpu_count() or 1) < 2 or jit.compile_hook is not None \
             or os.environ.get(HELPER_SWITCH) == "0":
         return None
-    directory = tempfile.mkdtemp(prefix="halfcar-compile-")
+    directory = None
     try:
+        directory = tempfile.mkdtemp(prefix="halfcar-compile-")
         helper = subprocess.Popen(
             [sys.executable, "-m", "halfcar.simulation.parallel_compile", "--helper", command,
              directory, plan_file, str(os.getpid())],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    except OSError:  # no process to be had: one core it is
-        shutil.rmtree(directory, ignore_errors=True)
+    except OSError:  # no temporary folder or no process to be had: one core it is
+        if directory is not None:
+            shutil.rmtree(directory, ignore_errors=True)
         return None
     claims = _install(Claims(directory, plan, helper))
     for name, args in load_plan(command, "first", plan_file):

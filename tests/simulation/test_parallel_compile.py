@@ -102,6 +102,14 @@ def test_the_switch_turns_the_helper_off(monkeypatch):
     assert pc.start_helper("simulate") is None and jit.compile_hook is None
 
 
+def test_no_temporary_folder_means_one_core(tmp_path, monkeypatch):
+    # TMPDIR pointing nowhere writable: the command goes on alone.
+    monkeypatch.setenv(pc.HELPER_SWITCH, "1")
+    monkeypatch.setattr(pc.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(pc.tempfile, "tempdir", str(tmp_path / "missing"))
+    assert pc.start_helper("simulate") is None and jit.compile_hook is None
+
+
 class _Kernel:
     """Stands for a dispatcher in the claim tests (only its py_func is read)."""
 
