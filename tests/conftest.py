@@ -20,22 +20,11 @@ import halfcar as hc
 # ---- numba's cache, filled once before the test workers start ----
 # On an empty cache every xdist worker would compile the same kernels (the
 # simulation's and the sweep's, some 40 s each) side by side. Instead the
-# controller compiles each command's kernels in a process of its own, the
-# two processes side by side, sharing the kernels both need (each compiles
-# those it reaches first: halfcar.simulation.parallel_compile.join), and the
-# workers start on a full cache.
-_FIRST_CALLS = {
-    "simulate": ("from halfcar.simulation.simulator import run_metrics; "
-                 "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper(2e3, 6e2)), "
-                 "hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.1); "
-                 "r = hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2); r.front_acceleration; "
-                 "run_metrics(car, hc.Step(0.05), 10.0, 2.0, 1.0, 1.0, 1e-4)"),
-    "sweep": ("from halfcar.analysis.sweep import sweep; "
-              "car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)), "
-              "hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0); "
-              "sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), duration=2.0, "
-              "progress=False)"),
-}
+# controller compiles each command's kernels (halfcar.analysis.first_calls)
+# in a process of its own, the two processes side by side, sharing the
+# kernels both need (each compiles those it reaches first:
+# halfcar.simulation.parallel_compile.join), and the workers start on a full
+# cache.
 
 
 def pytest_configure(config):
@@ -43,9 +32,10 @@ def pytest_configure(config):
         return  # a worker: the controller has filled the cache
     if not getattr(config.option, "numprocesses", None):
         return  # one process: each test compiles only what it needs
+    from halfcar.analysis.first_calls import COMMANDS
     from halfcar.simulation.jit_cache import is_cached
 
-    missing = [command for command in _FIRST_CALLS if not is_cached(command)]
+    missing = [command for command in COMMANDS if not is_cached(command)]
     if not missing:
         return
     root = Path(__file__).resolve().parents[1]
@@ -56,8 +46,9 @@ def pytest_configure(config):
     with tempfile.TemporaryDirectory(prefix="halfcar-compile-") as claims:
         share = ("from halfcar.simulation.parallel_compile import join; "
                  f"join({claims!r}, {tuple(missing)!r}); ")
-        procs = [subprocess.Popen([sys.executable, "-c", "import numpy as np, halfcar as hc; "
-                                   + share + _FIRST_CALLS[command]], env=env, cwd=root,
+        procs = [subprocess.Popen([sys.executable, "-c", share
+                                   + "from halfcar.analysis.first_calls import first_calls; "
+                                   + f"first_calls({command!r})"], env=env, cwd=root,
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
                  for command in missing]
         for command, proc in zip(missing, procs):

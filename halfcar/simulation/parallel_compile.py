@@ -297,6 +297,8 @@ def _run_helper(command, directory, plan_file, parent):
 
 
 # ---- recording the plan (for developers, after a kernel's arguments change) ----
+# In a fresh process on an empty cache, the command's first calls
+# (halfcar.analysis.first_calls) with numba's compile events recorded.
 
 _RECORDER = r"""
 import json, sys
@@ -312,19 +314,8 @@ class Listener(event.Listener):
         if name in names and name not in seen:
             seen[name] = ev.data["args"]
 event.register("numba:compile", Listener())
-import numpy as np
-import halfcar as hc
-from halfcar.analysis.flat_ride import flat_ride_metrics
-from halfcar.analysis.sweep import sweep
-car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
-                 hc.Suspension(3.3e4, hc.Damper.ideal(2.2e3)), dynamic_index=1.0)
-if command == "simulate":
-    res = hc.simulate(car, hc.Step(0.05), 10.0, 2.0, 1e-3)
-    res.front_acceleration
-    flat_ride_metrics(res, 1.0, 1.0, 0.0)
-else:
-    sweep(car, hc.Step(0.05), np.array([8.0, 9.0]), np.array([1.0, 1.2]), duration=2.0,
-          progress=False)
+from halfcar.analysis.first_calls import first_calls
+first_calls(command)
 from halfcar.simulation.parallel_compile import encode_type
 print(json.dumps({k: [encode_type(a) for a in v] for k, v in seen.items()}))
 """

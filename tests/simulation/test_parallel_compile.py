@@ -14,12 +14,10 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 from numba.core import types
 
-import halfcar as hc
-from halfcar.analysis.sweep import sweep
+from halfcar.analysis import first_calls
 from halfcar.core import jit
 from halfcar.core.tables import CarTables
 from halfcar.simulation import parallel_compile as pc
@@ -33,12 +31,8 @@ def _index_signatures(kernel):
 
 
 def _run_commands_kernels():
-    car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
-                     hc.Suspension(3.3e4, hc.Damper.ideal(2.2e3)), dynamic_index=1.0)
-    res = hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2)
-    res.front_acceleration
-    res.metrics()
-    sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), duration=1.0, progress=False)
+    for command in first_calls.COMMANDS:
+        first_calls.first_calls(command)
 
 
 def test_the_plan_is_what_the_kernels_compile_for():
