@@ -27,6 +27,29 @@ import halfcar as hc
 # cache.
 
 
+# ---- two tiers: the quick run by default, the slow tests on request ----
+# The long hunts and end-to-end drills (10^4 random designs, mutated
+# scenarios, Dask clusters started by the CLI, the real browser, the report
+# regenerated) are marked ``slow``. ``python -m pytest`` leaves them out (the
+# quick run a developer repeats); ``--slow`` runs them too, ``-m slow`` only
+# them. CI (.ci/run) runs both tiers: nothing is left out there.
+
+
+def pytest_addoption(parser):
+    parser.addoption("--slow", action="store_true", default=False,
+                     help="also run the tests marked slow (CI runs them: .ci/run)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--slow") or config.getoption("markexpr"):
+        return  # everything, or what the -m expression chose
+    quick = [item for item in items if item.get_closest_marker("slow") is None]
+    if len(quick) < len(items):
+        config.hook.pytest_deselected(
+            items=[item for item in items if item.get_closest_marker("slow") is not None])
+        items[:] = quick
+
+
 def pytest_configure(config):
     if hasattr(config, "workerinput"):
         return  # a worker: the controller has filled the cache

@@ -37,6 +37,11 @@ THIRD = ("zeta", [0.3, 0.9])
 DURATION = 4.0
 
 
+# One worker takes the module: one cluster (the fixture), not one per worker
+# (pyproject: --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("dask")
+
+
 def local_sweep(**kw):
     kw.setdefault("progress", False)
     return sweep(corner_car(), hc.Step(0.05), SPEEDS, RATIOS, third=THIRD, duration=DURATION,
@@ -407,7 +412,8 @@ def test_cli_dask_sweep_writes_the_local_results_file(reference, tmp_path):
     assert not (tmp_path / "b.chunks").exists()
 
 
-def test_cli_optimize_on_the_cluster_finds_the_local_optimum(reference, tmp_path, capsys):
+@pytest.mark.slow  # two optimisations, one on a cluster of its own
+def test_cli_optimize_on_the_cluster_finds_the_local_optimum(reference, tmp_path):
     """`halfcar optimize --dask local:2` evaluates every batch on the cluster:
     the same designs, the same /optimum, bit for bit."""
     from halfcar.io.optimum import read_optimum
@@ -419,6 +425,10 @@ def test_cli_optimize_on_the_cluster_finds_the_local_optimum(reference, tmp_path
     ra, rb = read_optimum(a)[0], read_optimum(b)[0]
     assert ra.variables == rb.variables and ra.objective == rb.objective
     assert np.array_equal(ra.designs, rb.designs)
+
+
+def test_cli_optimize_with_a_bad_cluster_exits_2_before_any_work(tmp_path, capsys):
+    scenario = ROOT / "scenarios" / "optimize-flat-ride.toml"
     assert cli.main(["optimize", str(scenario), "-o", str(tmp_path / "c.h5"),
                      "--dask", "local:zero"]) == 2
     assert "--dask 'local:zero'" in capsys.readouterr().err

@@ -170,6 +170,7 @@ def downloaded(folder, name, timeout=30.0):
     return path
 
 
+@pytest.mark.slow  # chromium's start-up and a dozen round trips
 def test_the_explorer_in_a_real_browser(browser, tmp_path):
     driver, downloads = browser
     with served() as server:

@@ -16,6 +16,9 @@ from halfcar.io import report
 from halfcar.io.scenario import chart_spec, drive_spec, load_scenario, sweep_spec
 
 ROOT = Path(__file__).resolve().parents[2]
+# One worker takes the module: the report is written once (the fixture), not
+# once per worker (pyproject: --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("paper-check")
 
 HEADINGS = [
     "Claim 1", "Claim 2", "Claim 3", "Claim 4", "Claim 5",
@@ -166,9 +169,26 @@ def test_document_is_built_from_its_sections_alone():
 
 
 @pytest.mark.slow
-def test_the_report_is_reproducible_bit_for_bit(written, tmp_path):
+def test_the_report_is_reproducible_bit_for_bit(written):
+    """``halfcar report --force`` over the written set: the whole set is
+    replaced (a stray file goes) by the same document and figures, byte for
+    byte."""
     path, text, _ = written
-    again = report.write_report(tmp_path)
-    assert again.read_text(encoding="utf-8") == text
-    for figure in path.parent.glob("*.png"):
-        assert (tmp_path / figure.name).read_bytes() == figure.read_bytes(), figure.name
+    figures = {p.name: p.read_bytes() for p in path.parent.glob("*.png")}
+    (path.parent / "stray.png").write_bytes(b"not a figure")
+    forced = subprocess.run([sys.executable, "-m", "halfcar", "report", "-o",
+                             str(path.parent), "--force"],
+                            capture_output=True, text=True, cwd=ROOT)
+    assert forced.returncode == 0, forced.stderr
+    assert path.read_text(encoding="utf-8") == text
+    assert sorted(p.name for p in path.parent.glob("*.png")) == sorted(figures)
+    for name, data in figures.items():
+        assert (path.parent / name).read_bytes() == data, name
+
+
+def test_the_shipped_document_is_what_the_report_writes_today(written):
+    """docs/paper-check/paper-check.md, bit for bit (the report has no
+    timestamps): regenerate it with ``python -m halfcar report -o
+    docs/paper-check --force`` after a change that moves a number."""
+    shipped = (ROOT / "docs" / "paper-check" / "paper-check.md").read_text(encoding="utf-8")
+    assert written[1] == shipped

@@ -124,13 +124,35 @@ def test_two_runs_for_one_path_one_wins_nothing_lost(tmp_path):
 # ---- termination ----
 
 LONG = BASE.replace("duration = 2.0", "duration = 4000.0")
+# `halfcar run`, saying (a marker file) when it starts simulating: the signal
+# then falls in the long run, not in the start-up, without a guessed sleep.
+IN_THE_RUN = """
+import sys
+from pathlib import Path
+from halfcar import cli
+from halfcar.simulation import simulator
+marker = Path(sys.argv[1])
+original = simulator.simulate
+def marked(*args, **kw):
+    marker.write_text("simulating")
+    return original(*args, **kw)
+simulator.simulate = marked
+sys.exit(cli.main(sys.argv[2:]))
+"""
 
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_during_a_long_run_cleans_up(tmp_path, signum, code):
     s = scenario(tmp_path, LONG)
-    proc = halfcar("run", s, "-o", tmp_path / "long.h5")
-    time.sleep(4.0)
+    marker = tmp_path / "marker"
+    proc = subprocess.Popen([sys.executable, "-c", IN_THE_RUN, str(marker), "run", str(s),
+                             "-o", str(tmp_path / "long.h5")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not marker.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert marker.exists() and proc.poll() is None
+    time.sleep(0.3)  # into the kernel
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err

@@ -72,11 +72,20 @@ def compare_with_oracle(design):
     return res, ref
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# About 1 s a design, nearly all of it the oracle's Python right-hand side:
+# the quick run takes a few, the slow tier many more.
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=SEEDS)
 @example(seed=1)
 @example(seed=19355)  # a downward jump opens the front tyre's gap before a steep ramp
 def test_random_designs_match_the_oracle(seed):
+    compare_with_oracle(random_design(seed, max_duration=2.0))
+
+
+@pytest.mark.slow
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=SEEDS)
+def test_many_more_random_designs_match_the_oracle(seed):
     compare_with_oracle(random_design(seed, max_duration=2.0))
 
 
