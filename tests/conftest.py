@@ -7,25 +7,18 @@ front corner 1.0 Hz, damping ratio 0.5.
 
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import halfcar as hc
-
-# ---- numba's cache, filled once before the test workers start ----
-# On an empty cache every xdist worker would compile the same kernels (the
-# simulation's and the sweep's, some 40 s each) side by side. Instead the
-# controller compiles each command's kernels (halfcar.analysis.first_calls)
-# in a process of its own, the two processes side by side, sharing the
-# kernels both need (each compiles those it reaches first:
-# halfcar.simulation.parallel_compile.join), and the workers start on a full
-# cache.
-
 
 # ---- two tiers: the quick run by default, the slow tests on request ----
 # The long hunts and end-to-end drills (10^4 random designs, mutated
@@ -50,35 +43,108 @@ def pytest_collection_modifyitems(config, items):
         items[:] = quick
 
 
+# ---- numba's cache, filled once, beside the test workers ----
+# On an empty cache every xdist worker would compile the same kernels (the
+# simulation's and the sweep's, some 40 s each) side by side. Instead the
+# controller compiles each command's kernels (halfcar.analysis.first_calls)
+# in a process of its own, the two processes side by side, sharing the
+# kernels both need (each compiles those it reaches first:
+# halfcar.simulation.parallel_compile.join). The workers start at once: a
+# worker's kernel already in numba's cache loads as usual, one not there yet
+# waits until the fill is over and is then loaded from the cache, not
+# compiled a second time. So after a first `halfcar run` (the simulation's
+# kernels cached), the tests of runs go on while the sweep's kernel compiles
+# on one core, instead of a core idling through it.
+
+#: Environment variable naming the file that exists while the fill runs.
+FILLING = "HALFCAR_TEST_CACHE_FILLING"
+
+
+def _fill_cache(config, missing):
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(root), os.environ.get("PYTHONPATH", "")]))
+    print(f"conftest: compiling the numba kernels of {', '.join(missing)} "
+          "(once, side by side, beside the workers) ...", file=sys.stderr, flush=True)
+    claims = tempfile.mkdtemp(prefix="halfcar-compile-")
+    marker = Path(claims) / "filling"
+    marker.touch()
+    share = ("from halfcar.simulation.parallel_compile import join; "
+             f"join({claims!r}, {tuple(missing)!r}); ")
+    procs = [subprocess.Popen([sys.executable, "-c", share
+                               + "from halfcar.analysis.first_calls import first_calls; "
+                               + f"first_calls({command!r})"], env=env, cwd=root,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for command in missing]
+
+    def wait():
+        for command, proc in zip(missing, procs):
+            _, err = proc.communicate()
+            if proc.returncode != 0 and proc not in stopped:
+                # The tests will meet the failure themselves; say what it was.
+                print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
+        marker.unlink(missing_ok=True)  # the workers' kernels now load from the cache
+
+    stopped = set()  # the processes pytest_unconfigure stopped
+    waiter = threading.Thread(target=wait, name="halfcar-cache-fill", daemon=True)
+    waiter.start()
+    config._halfcar_fill = (waiter, procs, claims, stopped)
+    os.environ[FILLING] = str(marker)  # the workers inherit it
+
+
+def _compile_after_the_fill(marker):
+    """In a worker: make numba's kernels wait for the fill before compiling
+    a signature the cache does not hold yet (then it loads)."""
+    from halfcar.core import jit
+
+    original = jit.Kernel.compile
+
+    def compile(self, sig):
+        if os.path.exists(marker):
+            try:
+                cache = self._cache
+                cached = cache._index_key(sig, self.targetctx.codegen()) in \
+                    cache._cache_file._load_index()
+            except Exception:  # numba internals moved: wait, to be safe
+                cached = False
+            deadline = time.monotonic() + 900.0
+            while not cached and os.path.exists(marker) and time.monotonic() < deadline:
+                time.sleep(0.05)
+        return original(self, sig)
+
+    jit.Kernel.compile = compile
+
+
 def pytest_configure(config):
     if hasattr(config, "workerinput"):
-        return  # a worker: the controller has filled the cache
+        marker = os.environ.get(FILLING)
+        if marker and os.path.exists(marker):
+            _compile_after_the_fill(marker)
+        return
     if not getattr(config.option, "numprocesses", None):
         return  # one process: each test compiles only what it needs
     from halfcar.analysis.first_calls import COMMANDS
     from halfcar.simulation.jit_cache import is_cached
 
     missing = [command for command in COMMANDS if not is_cached(command)]
-    if not missing:
-        return
-    root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(root), os.environ.get("PYTHONPATH", "")]))
-    print(f"conftest: compiling the numba kernels of {', '.join(missing)} "
-          "(once, side by side) ...", file=sys.stderr, flush=True)
-    with tempfile.TemporaryDirectory(prefix="halfcar-compile-") as claims:
-        share = ("from halfcar.simulation.parallel_compile import join; "
-                 f"join({claims!r}, {tuple(missing)!r}); ")
-        procs = [subprocess.Popen([sys.executable, "-c", share
-                                   + "from halfcar.analysis.first_calls import first_calls; "
-                                   + f"first_calls({command!r})"], env=env, cwd=root,
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-                 for command in missing]
-        for command, proc in zip(missing, procs):
-            _, err = proc.communicate()
-            if proc.returncode != 0:
-                # The tests will meet the failure themselves; say what it was.
-                print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
+    if missing:
+        _fill_cache(config, missing)
+
+
+def pytest_unconfigure(config):
+    fill = getattr(config, "_halfcar_fill", None)
+    if fill is not None:
+        waiter, procs, claims, stopped = fill
+        # Tests that needed the kernels waited for them; a run that never
+        # reached them (a few folders, an interruption) does not wait now.
+        for proc in procs:
+            if proc.poll() is None:
+                stopped.add(proc)
+                proc.terminate()
+        waiter.join()
+        shutil.rmtree(claims, ignore_errors=True)
+        os.environ.pop(FILLING, None)
+
 
 SEDAN_MASS = 1500.0
 SEDAN_A1 = 1.144

@@ -82,6 +82,22 @@ def dense(ref, t, column):
     raise ValueError(t)
 
 
+def heave_on_grid(ref, grid, axle):
+    """:func:`heave` at every time of ``grid`` (the first piece holding each
+    time, as :func:`dense`), each piece's dense output called once."""
+    sign = -ref["a1"] if axle == 0 else ref["a2"]
+    out = np.full(grid.shape, np.nan)
+    todo = np.ones(grid.shape, dtype=bool)
+    for t0, t1, sol in ref["pieces"]:
+        inside = todo & (grid >= t0) & (grid <= t1)
+        if inside.any():
+            state = sol(grid[inside])
+            out[inside] = state[0] + sign * state[1]
+            todo &= ~inside
+    assert not todo.any()
+    return out
+
+
 def heave_rate(ref, t, axle):
     """x_i' from the oracle's dense state (zc, th, ..., zc', th', ...)."""
     nq = ref["nq"]
@@ -120,7 +136,7 @@ def test_metrics_against_the_oracles_dense_solution(case):
         assert value == pytest.approx(rms, rel=1e-9)
     # Event peak: the largest |x2 - x1| on the oracle's dense solution.
     grid = np.linspace(tau0, tau0 + 2.0, 20001)
-    d = np.array([abs(heave(ref, t, 1) - heave(ref, t, 0)) for t in grid])
+    d = np.abs(heave_on_grid(ref, grid, 1) - heave_on_grid(ref, grid, 0))
     i = int(np.argmax(d))
     if 0 < i < grid.size - 1:
         # refine at the extremum of x2 - x1 (its rate crosses zero)

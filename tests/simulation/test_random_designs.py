@@ -151,7 +151,7 @@ def test_extrema_are_every_root_of_the_heave_rate(seed):
                 continue
             grid = np.linspace(t0, t1, max(3, int((t1 - t0) / 2e-5) + 2))
             rate = lambda t: dense(t)[nq] + arm * dense(t)[nq + 1]
-            values = np.array([rate(t) for t in grid])
+            values = rate(grid)  # the dense output takes the whole grid at once
             for i in np.flatnonzero(np.sign(values[1:]) * np.sign(values[:-1]) < 0):
                 # Not the noise of a corner at rest (x2 = zc + a2 th is zero
                 # only to round-off in the oracle's coordinates when DI = 1).
@@ -186,7 +186,7 @@ def test_close_pairs_of_extrema_inside_one_sub_step():
     for t0, t1, dense in ref["pieces"]:
         grid = np.linspace(t0, t1, max(3, int((t1 - t0) / 2e-5) + 2))
         rate = lambda t: dense(t)[nq] - a1 * dense(t)[nq + 1]
-        values = np.array([rate(t) for t in grid])
+        values = rate(grid)
         for i in np.flatnonzero(np.sign(values[1:]) * np.sign(values[:-1]) < 0):
             roots.append(brentq(rate, grid[i], grid[i + 1], xtol=1e-14))
     roots = np.sort(roots)
