@@ -402,6 +402,7 @@ def test_cli_client_killed_mid_sweep_then_resumed(reference, tmp_path):
     same_results_file(tmp_path / "local.h5", out)
 
 
+@pytest.mark.slow  # a cluster of its own, started by the command
 def test_cli_dask_sweep_writes_the_local_results_file(reference, tmp_path):
     scenario = tmp_path / "dk.toml"
     scenario.write_text(SCENARIO % (13, 11))

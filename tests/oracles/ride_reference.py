@@ -135,6 +135,14 @@ def ride_integrals(mats, seat_row, filt, road_front, wheelbase, speed, duration,
     sq = qu = 0.0
     t = 0.0
 
+    maps = {}
+
+    def exp_f(tau):
+        # Whole pieces repeat the same few times: each map is computed once.
+        if tau not in maps:
+            maps[tau] = expm(f * tau)
+        return maps[tau]
+
     def advance(x, t, t1):
         nonlocal sq, qu
         while t < t1:
@@ -142,11 +150,12 @@ def ride_integrals(mats, seat_row, filt, road_front, wheelbase, speed, duration,
             lo, hi = max(t, skip), t + h
             if hi > lo:
                 for xi, wi in zip(nodes, weights):
-                    tau = 0.5 * (hi - lo) * xi + 0.5 * (hi + lo) - t
-                    y = out_row @ (expm(f * tau) @ x)
+                    # The node's time from the piece's start t.
+                    tau = (lo - t) + 0.5 * (hi - lo) * (xi + 1.0)
+                    y = out_row @ (exp_f(tau) @ x)
                     sq += 0.5 * (hi - lo) * wi * y * y
                     qu += 0.5 * (hi - lo) * wi * y ** 4
-            x = expm(f * h) @ x
+            x = exp_f(h) @ x
             t += h
         return x, t
 
