@@ -94,22 +94,27 @@ def _fill_cache(config, missing):
 
 def _compile_after_the_fill(marker):
     """In a worker: make numba's kernels wait for the fill before compiling
-    a signature the cache does not hold yet (then it loads)."""
+    a signature the cache does not hold yet (then it loads), so the run
+    tests start once the run's kernels are written, before the sweep's."""
     from halfcar.core import jit
 
     original = jit.Kernel.compile
 
+    def cached(kernel, sig):
+        try:
+            cache = kernel._cache
+            return cache._index_key(sig, kernel.targetctx.codegen()) in \
+                cache._cache_file._load_index()
+        except Exception:  # numba internals moved: wait for the whole fill
+            return False
+
     def compile(self, sig):
-        if os.path.exists(marker):
-            try:
-                cache = self._cache
-                cached = cache._index_key(sig, self.targetctx.codegen()) in \
-                    cache._cache_file._load_index()
-            except Exception:  # numba internals moved: wait, to be safe
-                cached = False
-            deadline = time.monotonic() + 900.0
-            while not cached and os.path.exists(marker) and time.monotonic() < deadline:
-                time.sleep(0.05)
+        # Until the fill is over or it has written this kernel (numba writes
+        # a kernel's index entry after its code).
+        deadline = time.monotonic() + 900.0
+        while os.path.exists(marker) and not cached(self, sig) \
+                and time.monotonic() < deadline:
+            time.sleep(0.25)
         return original(self, sig)
 
     jit.Kernel.compile = compile
