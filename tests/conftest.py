@@ -51,8 +51,8 @@ def pytest_collection_modifyitems(config, items):
 # kernels both need (each compiles those it reaches first:
 # halfcar.simulation.parallel_compile.join). The workers start at once: a
 # worker's kernel already in numba's cache loads as usual, one not there yet
-# waits until the fill is over and is then loaded from the cache, not
-# compiled a second time. So after a first `halfcar run` (the simulation's
+# waits until the fill has written it (or is over) and is then loaded from
+# the cache, not compiled a second time. So after a first `halfcar run` (the simulation's
 # kernels cached), the tests of runs go on while the sweep's kernel compiles
 # on one core, instead of a core idling through it.
 
@@ -97,22 +97,15 @@ def _compile_after_the_fill(marker):
     a signature the cache does not hold yet (then it loads), so the run
     tests start once the run's kernels are written, before the sweep's."""
     from halfcar.core import jit
+    from halfcar.simulation.jit_cache import has_signature
 
     original = jit.Kernel.compile
 
-    def cached(kernel, sig):
-        try:
-            cache = kernel._cache
-            return cache._index_key(sig, kernel.targetctx.codegen()) in \
-                cache._cache_file._load_index()
-        except Exception:  # numba internals moved: wait for the whole fill
-            return False
-
     def compile(self, sig):
-        # Until the fill is over or it has written this kernel (numba writes
-        # a kernel's index entry after its code).
+        # Until the fill has written this kernel or is over (a kernel it
+        # never compiles, or numba's internals moved: the whole fill).
         deadline = time.monotonic() + 900.0
-        while os.path.exists(marker) and not cached(self, sig) \
+        while os.path.exists(marker) and not has_signature(self, sig) \
                 and time.monotonic() < deadline:
             time.sleep(0.25)
         return original(self, sig)

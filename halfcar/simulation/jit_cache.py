@@ -25,3 +25,16 @@ def is_cached(command):
         return all(bool(k._cache._cache_file._load_index()) for k in _kernels(command))
     except Exception:  # numba internals moved: say "not cached"
         return False
+
+
+def has_signature(kernel, sig):
+    """True if numba's on-disk cache holds ``kernel`` (a
+    :class:`halfcar.core.jit.Kernel`) compiled for the argument types ``sig``
+    (numba writes a kernel's index entry after its code, so it is then ready
+    to load). False if numba's internals moved."""
+    try:
+        cache = kernel._cache
+        return cache._index_key(sig, kernel.targetctx.codegen()) in \
+            cache._cache_file._load_index()
+    except Exception:  # no cache for this kernel, or numba internals moved
+        return False

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import halfcar as hc
-from halfcar.simulation.jit_cache import is_cached
+from halfcar.simulation.jit_cache import has_signature, is_cached
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBE = "from halfcar.simulation.jit_cache import is_cached; print(is_cached('{}'))"
@@ -21,6 +21,20 @@ def test_a_warm_cache_is_seen():
                      hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0)
     hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2)  # compiled (or loaded) now
     assert is_cached("simulate")
+
+
+def test_a_kernel_signature_on_disk_is_seen():
+    from numba.core import types
+
+    from halfcar.core.integrator import integrate
+
+    car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
+                     hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0)
+    hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2)  # compiled (or loaded) now
+    (sig,) = integrate.signatures
+    assert has_signature(integrate, sig)
+    assert not has_signature(integrate, (types.float64,) * len(sig))  # never compiled
+    assert not has_signature(object(), sig)  # not a kernel: no, not an error
 
 
 def test_an_empty_cache_is_seen(tmp_path):
