@@ -18,7 +18,10 @@ def test_long():
 
 
 @pytest.fixture
-def project(pytester):
+def project(pytester, monkeypatch):
+    # Only the hooks under test: no plugin loaded from entry points (a second
+    # each run otherwise).
+    monkeypatch.setenv("PYTEST_DISABLE_PLUGIN_AUTOLOAD", "1")
     pytester.makeconftest(
         "from tests.conftest import pytest_addoption, pytest_collection_modifyitems\n")
     pytester.makeini("[pytest]\nmarkers =\n    slow: long\n")
@@ -33,7 +36,7 @@ def project(pytester):
     (("-m", "not slow"), ["test_quick"], 1),
 ])
 def test_which_tests_run(project, args, passed, deselected):
-    result = project.runpytest_inprocess("-p", "no:xdist", "-p", "no:cacheprovider", "-v", *args)
+    result = project.runpytest_inprocess("-p", "no:cacheprovider", "-v", *args)
     result.assert_outcomes(passed=len(passed), deselected=deselected)
     for name in passed:
         result.stdout.fnmatch_lines([f"*::{name} PASSED*"])

@@ -1,7 +1,5 @@
 """The halfcar command: exit codes, outputs, atomic results, no clobbering."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import h5py
@@ -211,13 +209,15 @@ def test_plot_redraws(tmp_path, capsys):
     assert cli.main(["plot", str(tmp_path / "missing.h5")]) == 2
 
 
-def test_help_and_usage_errors():
+def test_help_and_usage_errors(capsys):
+    # In this process (argparse exits); `python -m halfcar` itself: test_version.py.
     for args in (["--help"], ["run", "--help"], ["check", "--help"], ["plot", "--help"]):
-        done = subprocess.run([sys.executable, "-m", "halfcar", *args], capture_output=True,
-                              text=True)
-        assert done.returncode == 0 and "usage" in done.stdout
-    done = subprocess.run([sys.executable, "-m", "halfcar", "fly"], capture_output=True, text=True)
-    assert done.returncode == 2
+        with pytest.raises(SystemExit) as done:
+            cli.main(args)
+        assert done.value.code == 0 and "usage" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as done:
+        cli.main(["fly"])
+    assert done.value.code == 2 and "invalid choice: 'fly'" in capsys.readouterr().err
 
 
 def test_sweep_chart_and_drive_commands(tmp_path, capsys):
