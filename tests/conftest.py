@@ -80,15 +80,14 @@ def _fill_cache(config, missing):
     def wait():
         for command, proc in zip(missing, procs):
             _, err = proc.communicate()
-            if proc.returncode != 0 and proc not in stopped:
+            if proc.returncode > 0:  # not a signal (Ctrl-C, pytest_unconfigure's stop)
                 # The tests will meet the failure themselves; say what it was.
                 print(f"conftest: first {command} call failed:\n{err}", file=sys.stderr)
         marker.unlink(missing_ok=True)  # the workers' kernels now load from the cache
 
-    stopped = set()  # the processes pytest_unconfigure stopped
     waiter = threading.Thread(target=wait, name="halfcar-cache-fill", daemon=True)
     waiter.start()
-    config._halfcar_fill = (waiter, procs, claims, stopped)
+    config._halfcar_fill = (waiter, procs, claims)
     os.environ[FILLING] = str(marker)  # the workers inherit it
 
 
@@ -132,12 +131,11 @@ def pytest_configure(config):
 def pytest_unconfigure(config):
     fill = getattr(config, "_halfcar_fill", None)
     if fill is not None:
-        waiter, procs, claims, stopped = fill
+        waiter, procs, claims = fill
         # Tests that needed the kernels waited for them; a run that never
         # reached them (a few folders, an interruption) does not wait now.
         for proc in procs:
             if proc.poll() is None:
-                stopped.add(proc)
                 proc.terminate()
         waiter.join()
         shutil.rmtree(claims, ignore_errors=True)
