@@ -187,6 +187,12 @@ def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_wind
     return out, ride, status, flags
 
 
+def _is_terminal(stream):
+    """Whether ``stream`` is a terminal (a stream without ``isatty`` is not)."""
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty is not None and isatty())
+
+
 def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
                residual_window, band, ride_params, out, ride, status, flags):
     """Run designs of one element structure in blocks on parallel threads;
@@ -416,7 +422,9 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
         True: a progress bar on stderr; a callable: called as
         ``progress(designs done, designs in all, "sweep")`` as chunks finish
         (the command line's :class:`halfcar.cli.progress.Progress`); None
-        (default): the bar for more than 20 000 designs; False: nothing.
+        (default): the bar for more than 20 000 designs when stderr is a
+        terminal (a log file or a pipe gets no stream of carriage
+        returns); False: nothing.
     client : dask.distributed.Client, optional
         Run on that Dask cluster instead (:mod:`halfcar.analysis.cluster_sweep`;
         the ``dask`` extra): the same result, bit for bit, its designs in
@@ -470,7 +478,7 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
             for value in values for k in ratios]
     grid = np.broadcast_to(speeds, (len(cars), speeds.size))
     if progress is None:
-        progress = len(cars) * speeds.size > 20000
+        progress = len(cars) * speeds.size > 20000 and _is_terminal(sys.stderr)
     t0 = time.perf_counter()
     out, status, flags = run_designs(cars, road, grid, duration, event_window,
                                      residual_window, peak_band, progress)

@@ -1,6 +1,7 @@
 """Sweeps: in-kernel metrics against simulate(), duration independence, the check."""
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -143,6 +144,38 @@ def test_chart_check_compares_olley_and_equal_frequency_designs():
     for key in ("residual_pitch_rms", "event_pitch_rms", "event_pitch_peak", "sync_time_error"):
         assert c.designs["olley"][key][0, 1] == pytest.approx(getattr(m, key), rel=1e-9,
                                                               abs=1e-13), key
+
+
+class _Stream:
+    """A stderr stand-in that says whether it is a terminal."""
+
+    def __init__(self, terminal):
+        self.terminal, self.text = terminal, []
+
+    def isatty(self):
+        return self.terminal
+
+    def write(self, text):
+        self.text.append(text)
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_default_progress_bar_only_on_a_terminal(monkeypatch, terminal):
+    # 21 x 1000 = 21 000 designs, just over the bar's threshold; 0.3 s runs
+    # before the rear input (the metrics are not the point here).
+    stream = _Stream(terminal)
+    monkeypatch.setattr(sys, "stderr", stream)
+    sweep(corner_car(), hc.Step(0.05), np.linspace(20.0, 30.0, 1000),
+          np.linspace(1.0, 1.4, 21), duration=0.3)
+    written = "".join(stream.text)
+    if terminal:
+        assert "\rsweep [" in written and "21000 designs" in written
+        assert written.endswith("\n")
+    else:
+        assert written == ""
 
 
 def test_bad_sweep_input():
