@@ -28,6 +28,7 @@ from .jumps import jump_damping
 from .locator import first_crossing, poly_value, poly_value_slope, second_crossing
 from . import metrics as mt
 from .packed import INPUT_NE, OUT_INT_HEAD, OUT_REAL_HEAD, unpack_inputs
+from .pool import STATE_SIZE, index_size, ring_capacity, ring_drop, ring_find, ring_put, ring_reset
 from . import ride as rd
 from .regime import (COLS_GENERATOR, COLS_GUARD0, COLS_MAPS, COLS_STEPS, MAX_ORDER,
                      ORDER_BRACKET, ORDER_SHORT, cache_views, fill_slot, regime_index)
@@ -124,14 +125,10 @@ _SERIES = 2    # local series (off the grid, or dt longer than a bracket)
 _SUB_STEP = 3  # cached map over a whole sub-step (dt longer than a bracket)
 _POOLED = 4    # a map of the run's interval pool (a length seen before in this regime)
 
-# The run's pool of maps for interval lengths that recur: road breakpoints
-# equally spaced in distance give intervals of a few lengths, bit for bit,
-# over and over (between the front's and the rear's breakpoints, and the
-# output grid). A length seen twice in one regime gets its map, built from
-# the same series rows at the same length; later intervals of exactly that
-# length are one product with it. The pool lives for one run only, so a
-# run's result never depends on the runs before it.
-_POOL, _SEEN = 32, 32
+# The run's pool of maps for interval lengths that recur (halfcar.core.pool):
+# a length seen twice in one regime gets its map, built from the same series
+# rows at the same length; later intervals of exactly that length are one
+# product with it.
 
 
 @jit(always_inline=True)
@@ -379,13 +376,21 @@ def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster, cache_r
     obs_tau = np.zeros(n_guard_max)
     obs_tau2 = np.zeros(n_guard_max)
     old_branch = np.zeros(ne, dtype=np.int64)
-    pool_regime = np.full(_POOL, NO_REGIME, dtype=np.int64)
-    pool_h = np.zeros(_POOL)
-    pool_phi = np.zeros((_POOL, n, size))
-    pool_next = 0
-    seen_regime = np.full(_SEEN, NO_REGIME, dtype=np.int64)
-    seen_h = np.zeros(_SEEN)
-    seen_next = 0
+    # Two rings of keys (length, regime): the lengths with a map, the
+    # lengths seen once; larger for a long schedule (halfcar.core.pool).
+    # A map is written before it is read (its key is put with it): no zeroing.
+    capacity = ring_capacity(ns)
+    pool_h = np.empty(capacity)
+    pool_regime = np.empty(capacity, dtype=np.int64)
+    pool_index = np.empty(index_size(capacity), dtype=np.int64)
+    pool_state = np.empty(STATE_SIZE, dtype=np.int64)
+    ring_reset(pool_h, pool_regime, pool_index, pool_state)
+    pool_phi = np.empty((capacity, n, size))
+    seen_h = np.empty(capacity)
+    seen_regime = np.empty(capacity, dtype=np.int64)
+    seen_index = np.empty(index_size(capacity), dtype=np.int64)
+    seen_state = np.empty(STATE_SIZE, dtype=np.int64)
+    ring_reset(seen_h, seen_regime, seen_index, seen_state)
     # Each observer's side just before a switch (+1 / -1; 0 unknown): an
     # extremum that falls on the switch to round-off is found after it, from
     # the side it then moves to (see "extremum at the switch" below).
@@ -621,30 +626,20 @@ def integrate(real_in, int_in, dt, n_out, bracket_fraction, max_cluster, cache_r
                 rho_h = bracket_fraction * 2.0 * np.pi * h / slot_hmax[slot]
                 p_order = min(series_order(rho_h), order)
                 reg = slot_regime[slot]
-                hit = -1
-                for p in range(_POOL):
-                    if pool_h[p] == h and pool_regime[p] == reg:
-                        hit = p
-                        break
+                hit = ring_find(pool_h, pool_regime, pool_index, h, reg)
                 if hit < 0:
-                    for p in range(_SEEN):
-                        if seen_h[p] == h and seen_regime[p] == reg:
-                            # Seen once before: worth a map of its own.
-                            hit = pool_next
-                            pool_next = (pool_next + 1) % _POOL
-                            pool_h[hit] = h
-                            pool_regime[hit] = reg
-                            _series_map(slot_vser, slot, n_obs, h, p_order, n, n_gen,
-                                        pool_phi, hit)
-                            seen_regime[p] = NO_REGIME
-                            break
+                    seen = ring_find(seen_h, seen_regime, seen_index, h, reg)
+                    if seen >= 0:
+                        # Seen once before: worth a map of its own.
+                        hit = ring_put(pool_h, pool_regime, pool_index, pool_state, h, reg)
+                        _series_map(slot_vser, slot, n_obs, h, p_order, n, n_gen,
+                                    pool_phi, hit)
+                        ring_drop(seen_h, seen_regime, seen_index, seen_state, seen)
                 if hit >= 0:
                     mode = _POOLED
                     _apply_map(pool_phi, hit, z, z1, n, n_gen)
                 else:
-                    seen_h[seen_next] = h
-                    seen_regime[seen_next] = reg
-                    seen_next = (seen_next + 1) % _SEEN
+                    ring_put(seen_h, seen_regime, seen_index, seen_state, h, reg)
                     propagate_series(slot_vser, slot, n_obs, z, h, p_order, n, n_gen, z1,
                                      series_tmp)
         _road_state(t_end, seg_t, seg_y, seg_s, z1, nq, nr)

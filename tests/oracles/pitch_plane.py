@@ -117,7 +117,7 @@ def road_inputs(distance, height, speed, wheelbase):
 
 
 def simulate_oracle(m, a1, a2, r2, front, rear, distance, height, speed, t_eval,
-                    rtol=1e-12, atol=1e-14, max_restarts=50000):
+                    rtol=1e-12, atol=1e-14, max_restarts=50000, max_step_rad=0.05):
     """Reference motion of the pitch-plane car (module docstring).
 
     Parameters
@@ -134,6 +134,11 @@ def simulate_oracle(m, a1, a2, r2, front, rear, distance, height, speed, t_eval,
         m/s.
     t_eval : array_like
         Sorted output times (s) from 0; the value after any jump there.
+    max_step_rad : float
+        Longest solve_ivp step, in radians of the fastest motion: an
+        excursion of a switching function shorter than a step can go unseen
+        (solve_ivp tests events at the ends of its steps), so a long run on a
+        rough road, with more chances of one, takes a fraction of the default.
 
     Returns
     -------
@@ -389,7 +394,7 @@ def simulate_oracle(m, a1, a2, r2, front, rear, distance, height, speed, t_eval,
             # motion keep such excursions several steps long.
             sol = solve_ivp(rhs_factory(tb, ya, s, regime), (t0, te), state, method="DOP853",
                             rtol=rtol, atol=atol * scale_l, dense_output=True, events=events,
-                            max_step=0.05 / omega)
+                            max_step=max_step_rad / omega)
             if sol.status < 0:
                 raise RuntimeError(f"solve_ivp failed at t = {t0}: {sol.message}")
             t1 = float(sol.t[-1])
