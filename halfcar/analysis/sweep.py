@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 from halfcar.base import validate
+from halfcar.base.display import is_terminal
 from halfcar.simulation.assembly import assemble, metric_observers
 from halfcar.core import metrics as core_metrics
 from halfcar.core import sweep as kernel
@@ -185,12 +186,6 @@ def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_wind
     if progress is True:
         print(file=sys.stderr)
     return out, ride, status, flags
-
-
-def _is_terminal(stream):
-    """Whether ``stream`` is a terminal (a stream without ``isatty`` is not)."""
-    isatty = getattr(stream, "isatty", None)
-    return bool(isatty is not None and isatty())
 
 
 def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
@@ -478,7 +473,7 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
             for value in values for k in ratios]
     grid = np.broadcast_to(speeds, (len(cars), speeds.size))
     if progress is None:
-        progress = len(cars) * speeds.size > 20000 and _is_terminal(sys.stderr)
+        progress = len(cars) * speeds.size > 20000 and is_terminal(sys.stderr)
     t0 = time.perf_counter()
     out, status, flags = run_designs(cars, road, grid, duration, event_window,
                                      residual_window, peak_band, progress)

@@ -1,8 +1,16 @@
 """Short text and HTML summaries of halfcar's objects (``__repr__`` and the
-``_repr_html_`` notebooks show)."""
+``_repr_html_`` notebooks show), and whether a stream is a terminal (where
+progress lines go)."""
 
 import html
 
+
+
+def is_terminal(stream):
+    """Whether ``stream`` is a terminal (a stream without ``isatty`` is not):
+    progress lines are drawn there only, never into a pipe or a log file."""
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty is not None and isatty())
 
 def html_table(title, rows):
     """A small two-column HTML table: ``title`` over ``(name, value)`` rows."""

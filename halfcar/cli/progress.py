@@ -10,14 +10,15 @@ nothing at all when stderr is not a terminal (a pipe, a log file, a test).
 import sys
 import time
 
+from halfcar.base.display import is_terminal
+
 
 class Progress:
     """A progress line on ``stream`` (default stderr)."""
 
     def __init__(self, quiet=False, stream=None):
         self.stream = sys.stderr if stream is None else stream
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = not quiet and bool(isatty and isatty())
+        self.enabled = not quiet and is_terminal(self.stream)
         self.start = time.perf_counter()
         self.width = 0
 
