@@ -20,7 +20,7 @@ from halfcar.core.pool import (LIVE, MAX_CAPACITY, MIN_CAPACITY, N_GONE, STATE_S
 HIT, PROMOTED, NEW = 0, 1, 2
 
 
-@numba.njit(cache=False)
+@numba.njit(cache=False)  # never cached: numba would not see a change to halfcar.core.pool
 def _indexed(lengths, regimes, capacity, kind, slot, live):
     """The policy on the indexed rings: per step its kind and slot, the
     keys live in each ring's index afterwards, and the most removed marks
