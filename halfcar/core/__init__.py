@@ -49,10 +49,11 @@ The kernel rules, stated once
   kernels, optimised on their own and then again inside their callers; at
   O1 the benchmarks run as fast as at O3, the same bits, and a first run
   compiles 10-15 % faster. The sweep's kernel is ``jit(opt=3)``.
-- **Caches notice only their own file.** numba's on-disk cache notices a
-  change to the file that defines a kernel, not to the kernels it calls from
-  other files: after editing a core module, delete the cached kernels
-  (``find halfcar -name '*.nbi' -delete -o -name '*.nbc' -delete``).
+- **Caches are keyed by the whole core.** numba's on-disk cache notices a
+  change to the file that defines a kernel, not to the kernels it inlines
+  from other files, so :mod:`.jit` adds a hash of the source of every
+  module here to each entry's key: any change to halfcar.core (an edit, an
+  upgrade) recompiles every kernel once, and none loads stale code.
 
 To count the atomic operations of one run, put gdb breakpoints on the
 compiled ``NRT_incref``/``NRT_decref`` and histogram their callers;

@@ -36,6 +36,9 @@ process has that kernel in hand (then it waits, and numba loads the kernel
 from its cache).
 """
 
+import hashlib
+from pathlib import Path
+
 from numba.core import config, types
 from numba.core.caching import FunctionCache
 from numba.core.compiler_lock import global_compiler_lock
@@ -83,6 +86,9 @@ class Kernel(CPUDispatcher):
             if over is not None:
                 over()
 
+    def enable_caching(self):
+        self._cache = _KernelCache(self.py_func)
+
     def get_call_template(self, args, kws):
         args = tuple(types.unliteral(a) for a in args)
         kws = {name: types.unliteral(a) for name, a in kws.items()}
@@ -99,7 +105,38 @@ class Kernel(CPUDispatcher):
         super().add_overload(cres)
 
 
-class _TwinCache(FunctionCache):
+def source_hash(folder):
+    """SHA-256 of the Python modules in ``folder`` (names and bytes, in name
+    order), as hex."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(folder).glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+#: The source of halfcar.core, hashed once at import (about 1 ms): part of
+#: every kernel's key in numba's on-disk cache (:class:`_KernelCache`).
+CORE_SOURCE = source_hash(Path(__file__).resolve().parent)
+
+
+class _KernelCache(FunctionCache):
+    """numba's on-disk cache of a kernel, each entry keyed also by the source
+    of all of :mod:`halfcar.core`.
+
+    numba keys an entry by the kernel's own bytecode and drops its index when
+    the kernel's own file changes. A kernel's compiled code also holds the
+    kernels it calls, inlined from other files (the integrator holds the
+    pool's rings, the series, the locator): after a change to one of those
+    alone, numba would load the stale code. With the whole core's source in
+    the key, any change to it makes every kernel compile afresh once, on an
+    upgrade as after an edit.
+    """
+
+    def _index_key(self, sig, codegen):
+        return super()._index_key(sig, codegen) + (CORE_SOURCE,)
+
+
+class _TwinCache(_KernelCache):
     """The on-disk cache of a kernel's Python twin: entries of their own in
     the kernel's index (the twin compiles the same function, with wrappers)."""
 

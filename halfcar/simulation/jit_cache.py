@@ -20,9 +20,14 @@ def _kernels(command):
 
 def is_cached(command):
     """True if every kernel of ``command`` (``"simulate"`` or ``"sweep"``) has
-    a compiled version in numba's cache for this source."""
+    a compiled version in numba's cache for this source: its own file's, and
+    that of all of halfcar.core (the last part of each entry's key,
+    :data:`halfcar.core.jit.CORE_SOURCE`)."""
+    from halfcar.core.jit import CORE_SOURCE
+
     try:
-        return all(bool(k._cache._cache_file._load_index()) for k in _kernels(command))
+        return all(any(key[-1] == CORE_SOURCE for key in k._cache._cache_file._load_index())
+                   for k in _kernels(command))
     except Exception:  # numba internals moved: say "not cached"
         return False
 

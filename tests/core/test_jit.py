@@ -185,6 +185,44 @@ def test_the_twin_has_cache_entries_of_its_own(tmp_path):
     assert second.stdout.split() == ["25.0", "36.0", "1", "1"]  # both from the cache
 
 
+
+def test_the_cache_key_holds_the_whole_core_source(tmp_path):
+    # numba keys an entry by the kernel's own bytecode and file: a kernel
+    # inlining a changed helper from another core file would load its stale
+    # code. Oracle: hashlib over the files, written out here.
+    import hashlib
+
+    from halfcar.core import jit as jit_module
+
+    core = ROOT / "halfcar" / "core"
+    digest = hashlib.sha256()
+    for path in sorted(core.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    assert jit_module.CORE_SOURCE == digest.hexdigest()
+    for path in core.glob("*.py"):
+        (tmp_path / path.name).write_bytes(path.read_bytes())
+    assert jit_module.source_hash(tmp_path) == jit_module.CORE_SOURCE
+    pool = tmp_path / "pool.py"  # inlined into the integrator, a file of its own
+    pool.write_bytes(pool.read_bytes() + b"\n")
+    assert jit_module.source_hash(tmp_path) != jit_module.CORE_SOURCE
+
+
+def test_an_entry_for_another_core_source_is_not_loaded(monkeypatch):
+    import halfcar as hc
+    from halfcar.core import jit as jit_module
+    from halfcar.core.integrator import integrate
+    from halfcar.simulation.jit_cache import has_signature, is_cached
+
+    car = hc.Vehicle(1500.0, 1.144, 1.456, hc.Suspension(3e4, hc.Damper.ideal(2e3)),
+                     hc.Suspension(3e4, hc.Damper.ideal(2e3)), dynamic_index=1.0)
+    hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2)  # compiled (or loaded) now
+    (sig,) = integrate.signatures
+    assert has_signature(integrate, sig)
+    assert is_cached("simulate")
+    monkeypatch.setattr(jit_module, "CORE_SOURCE", "the source of another core")
+    assert not has_signature(integrate, sig)
+    assert not is_cached("simulate")  # the notice is shown: the kernels will compile
+
 _COMMANDS = '''
 import sys, tempfile, pathlib
 import halfcar.core as core
