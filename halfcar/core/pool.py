@@ -31,9 +31,9 @@ from .tables import NO_REGIME
 #: Index entries: never used, and a removed key (a probe goes on past it).
 EMPTY, GONE = -1, -2
 #: Entries of a ring's ``state``: the next slot to fill (the oldest), the
-#: keys in the index, the removed marks in it.
-NEXT, LIVE, N_GONE = 0, 1, 2
-STATE_SIZE = 3
+#: removed marks in the index.
+NEXT, N_GONE = 0, 1
+STATE_SIZE = 2
 
 #: Ring capacity: the least, and the most (at 256 the 60 s class C road of
 #: ``benchmarks/random_road.py`` keeps every length it sees twice).
@@ -112,7 +112,6 @@ def _link(keys_h, keys_regime, index, state, slot):
         if index[i] == GONE:
             state[N_GONE] -= 1
         index[i] = slot
-        state[LIVE] += 1
 
 
 @jit(always_inline=True)
@@ -126,7 +125,6 @@ def _unlink(keys_h, keys_regime, index, state, slot):
         probes += 1
     if index[i] == slot:
         index[i] = GONE
-        state[LIVE] -= 1
         state[N_GONE] += 1
 
 
@@ -135,7 +133,6 @@ def _reindex(keys_h, keys_regime, index, state):
     """Build the index afresh from the ring (no removed marks left)."""
     for i in range(index.shape[0]):
         index[i] = EMPTY
-    state[LIVE] = 0
     state[N_GONE] = 0
     for slot in range(keys_h.shape[0]):
         if keys_regime[slot] != NO_REGIME:

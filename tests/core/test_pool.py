@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from halfcar.core.pool import (LIVE, MAX_CAPACITY, MIN_CAPACITY, N_GONE, STATE_SIZE, index_size,
+from halfcar.core.pool import (MAX_CAPACITY, MIN_CAPACITY, N_GONE, STATE_SIZE, index_size,
                                ring_capacity, ring_drop, ring_find, ring_put, ring_reset)
 
 HIT, PROMOTED, NEW = 0, 1, 2
@@ -50,8 +50,8 @@ def _indexed(lengths, regimes, capacity, kind, slot, live):
                 kind[k] = NEW
                 hit = ring_put(seen_h, seen_r, seen_i, seen_s, h, reg)
         slot[k] = hit
-        live[k, 0] = pool_s[LIVE]
-        live[k, 1] = seen_s[LIVE]
+        live[k, 0] = np.count_nonzero(pool_i >= 0)  # the keys the index holds
+        live[k, 1] = np.count_nonzero(seen_i >= 0)
         live[k, 2] = max(pool_s[N_GONE], seen_s[N_GONE])
 
 
