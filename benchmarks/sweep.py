@@ -1,10 +1,14 @@
 """Benchmark: a speed x stiffness-ratio sweep of 5 s step runs (exact metrics).
 
-Designs per second of halfcar's parallel sweep (all cores, in-kernel metrics,
+Designs per second of halfcar's parallel sweep (all cores, exact metrics,
 no trajectory kept) against scipy ``solve_ivp`` (restarted at every switch)
 on a small sample of the same grid, in one run; the JIT compile time apart;
 and the peak memory of the sweep for two durations (it must not grow with
-the duration). Writes ``results/benchmarks/sweep.json``.
+the duration). The benchmark car is uncoupled (DI = 1, the chart's car), so
+the default sweep runs it in closed form (halfcar.analysis.uncoupled); the
+same sweep in the integrator (``method="integrator"``, what any coupled car
+runs) is timed beside it on a tenth of the grid's rows. Writes
+``results/benchmarks/sweep.json``.
 
 Run: ``python benchmarks/sweep.py [--grid N]`` (default N = 1000: 10^6 designs).
 """
@@ -59,12 +63,26 @@ def main():
         "from benchmarks.sweep import car; from halfcar.analysis.sweep import sweep; "
         "sweep(car(), hc.Step(0.05), np.array([8.0, 9.0]), np.array([1.0, 1.2]), "
         "duration=5.0, progress=False)")
-    sweep(vehicle, road, speeds[:2], ratios[:2], duration=5.0, progress=False)  # warm
+    compile_integrator_s = cold_first_call(
+        "from benchmarks.sweep import car; from halfcar.analysis.sweep import sweep; "
+        "sweep(car(), hc.Step(0.05), np.array([8.0, 9.0]), np.array([1.0, 1.2]), "
+        "duration=5.0, progress=False, method='integrator')")
+    for method in ("auto", "integrator"):  # warm
+        sweep(vehicle, road, speeds[:2], ratios[:2], duration=5.0, progress=False,
+              method=method)
 
     t0 = time.perf_counter()
     result = sweep(vehicle, road, speeds, ratios, duration=5.0)
     wall = time.perf_counter() - t0
     designs = result.designs
+    # The integrator on every tenth stiffness ratio (all the speeds).
+    rows = ratios[::10]
+    t0 = time.perf_counter()
+    general = sweep(vehicle, road, speeds, rows, duration=5.0, method="integrator")
+    wall_integrator = time.perf_counter() - t0
+    integrator_rate = general.designs / wall_integrator
+    worst = {m: float(np.nanmax(np.abs(general.metrics[m][0] - result.metrics[m][0, ::10])))
+             for m in general.metrics}
 
     # solve_ivp on a sample of the same grid.
     rng = np.random.default_rng(0)
@@ -89,7 +107,13 @@ def main():
         grid=[args.grid, args.grid], designs=designs, wall_s=wall,
         designs_per_s=designs / wall, solve_ivp_designs_per_s=ivp_rate,
         ratio=(designs / wall) / ivp_rate, cores=os.cpu_count(),
+        method="closed form (uncoupled car on a step)",
+        integrator_designs=general.designs, integrator_wall_s=wall_integrator,
+        integrator_designs_per_s=integrator_rate, integrator_ratio=integrator_rate / ivp_rate,
+        closed_form_over_integrator=(designs / wall) / integrator_rate,
+        largest_difference_from_the_integrator=worst,
         jit_compile_and_first_call_s=compile_s,
+        jit_compile_and_first_call_integrator_s=compile_integrator_s,
         peak_memory_mib={f"{small}x{small} grid, duration {k}": v for k, v in mem.items()},
         failed_runs=int(np.count_nonzero(result.status)),
         versions=dict(halfcar=hc.__version__, numpy=np.__version__),
@@ -98,7 +122,13 @@ def main():
           f"{designs / wall:,.0f} designs/s on {os.cpu_count()} cores")
     print(f"solve_ivp (DOP853 rtol 1e-12, restarted at switches): {ivp_rate:.1f} designs/s "
           f"-> ratio {figures['ratio']:,.0f}x")
-    print(f"JIT compile + first call (fresh process, empty numba cache): {compile_s:.1f} s")
+    print(f"integrator (method='integrator'), {general.designs} of the designs: "
+          f"{integrator_rate:,.0f} designs/s -> ratio {figures['integrator_ratio']:,.0f}x; "
+          f"closed form {figures['closed_form_over_integrator']:.1f}x the integrator")
+    print("largest difference from the integrator: "
+          + ", ".join(f"{m} {v:.1e}" for m, v in worst.items()))
+    print(f"JIT compile + first call (fresh process, empty numba cache): {compile_s:.1f} s "
+          f"closed form, {compile_integrator_s:.1f} s integrator")
     for k, v in figures["peak_memory_mib"].items():
         print(f"peak memory, {k}: {v:.0f} MiB")
     write_figures("sweep", figures)

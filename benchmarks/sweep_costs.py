@@ -2,7 +2,9 @@
 
 The grid of ``benchmarks/sweep.py`` (reference sedan, ideal dampers, 5 cm
 step, speed x stiffness ratio, 5 s runs that stop once their metrics are
-final), on one thread, taken apart:
+final), on one thread, in the integrator (``method="integrator"``: what a
+coupled car runs; this uncoupled one runs in closed form by default,
+``benchmarks/sweep.py``), taken apart:
 
 * **a run's fixed cost**: runs of 0.01 s (the settling at the step and one
   interval), against whole runs;
@@ -111,7 +113,8 @@ def main():
     }
     for vehicle, duration, fraction in cases.values():  # compile and warm
         with bracket_fraction(fraction):
-            sweep(vehicle, ROAD, speeds[:2], ratios[:2], duration=duration, progress=False)
+            sweep(vehicle, ROAD, speeds[:2], ratios[:2], duration=duration, progress=False,
+                  method="integrator")
 
     best = {name: np.inf for name in cases}
     results = {}
@@ -119,7 +122,8 @@ def main():
         for name, (vehicle, duration, fraction) in cases.items():
             with bracket_fraction(fraction):
                 t0 = time.process_time()
-                res = sweep(vehicle, ROAD, speeds, ratios, duration=duration, progress=False)
+                res = sweep(vehicle, ROAD, speeds, ratios, duration=duration, progress=False,
+                            method="integrator")
                 cpu = time.process_time() - t0
             best[name] = min(best[name], cpu / res.designs * 1e6)
             results[name] = res

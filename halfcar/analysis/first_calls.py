@@ -2,7 +2,9 @@
 
 ``first_calls("simulate")`` runs what ``halfcar run`` calls (a run, a
 derived output, its flat-ride metrics), ``first_calls("sweep")`` a two by
-two sweep, each on a small car in well under a second once compiled. Used
+two sweep in the integrator, ``first_calls("closed-form sweep")`` one of an
+uncoupled car in closed form, each on a small car in well under a second
+once compiled. Used
 to fill numba's cache (the test suite before its workers start) and to
 record the argument types a command compiles its kernels for
 (:mod:`halfcar.simulation.parallel_compile`).
@@ -18,7 +20,7 @@ from halfcar.model.suspension import Suspension
 from halfcar.model.vehicle import Vehicle
 from halfcar.simulation.simulator import simulate
 
-COMMANDS = ("simulate", "sweep")
+COMMANDS = ("simulate", "sweep", "closed-form sweep")
 
 
 def first_calls(command):
@@ -31,6 +33,9 @@ def first_calls(command):
         flat_ride_metrics(res, 1.0, 1.0, 0.0)
     elif command == "sweep":
         sweep(car, Step(0.05), np.array([8.0, 9.0]), np.array([1.0, 1.2]), duration=2.0,
-              progress=False)
+              progress=False, method="integrator")
+    elif command == "closed-form sweep":
+        sweep(car.replace(dynamic_index=1.0), Step(0.05), np.array([8.0, 9.0]),
+              np.array([1.0, 1.2]), duration=2.0, progress=False, method="closed-form")
     else:
         raise ValueError(f"command = {command!r}: must be one of {', '.join(COMMANDS)}")

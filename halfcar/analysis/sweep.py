@@ -3,7 +3,9 @@
 Every design runs in the kernel :func:`halfcar.core.sweep.sweep_designs`, blocks
 of designs on parallel threads (one per numba thread), with in-kernel flat-ride
 metrics (docs/metrics.md §3) and no trajectory: memory
-grows with the grid, not with the duration.
+grows with the grid, not with the duration. An uncoupled car on a road step
+(the design chart's case) runs in closed form instead
+(:mod:`halfcar.analysis.uncoupled`), unless ``method="integrator"``.
 """
 
 import concurrent.futures
@@ -23,6 +25,7 @@ from halfcar.core import metrics as core_metrics
 from halfcar.core import sweep as kernel
 from halfcar.model.damper import Damper
 from halfcar.model.suspension import critical_damping
+from halfcar.analysis.uncoupled import METHODS, closed_form_reason, run_closed_form
 from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
 from halfcar.model.road import Road, profile_breakpoints, schedule
 from halfcar.simulation.kernel_settings import BRACKET_FRACTION, MAX_CLUSTER, MAX_SLOTS
@@ -78,9 +81,11 @@ def design(vehicle, ratio, third=None, value=None, keep_damping_ratio=True):
 
 
 def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
-                residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND, progress=False):
-    """Metrics of each car at each of its speeds (the sweep kernel, blocks of
-    designs on parallel threads).
+                residual_window=RESIDUAL_WINDOW, peak_band=PEAK_BAND, progress=False,
+                method="auto"):
+    """Metrics of each car at each of its speeds: in closed form where a
+    design allows (:mod:`halfcar.analysis.uncoupled`), else in the sweep
+    kernel; blocks of designs on parallel threads.
 
     Parameters
     ----------
@@ -94,6 +99,14 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
         s.
     peak_band : float, optional
         Hysteresis of the peak count as a fraction of ``h`` (:mod:`halfcar.metrics`).
+    progress : bool or callable
+        True: a bar on stderr; a callable: ``progress(done, total, "sweep")``
+        (designs x speeds).
+    method : {"auto", "integrator", "closed-form"}
+        "auto": each design in closed form if it qualifies
+        (:func:`~halfcar.analysis.uncoupled.closed_form_reason`), else in the
+        integrator; "integrator": all in the integrator; "closed-form": all
+        in closed form (ValueError naming a design that does not qualify).
 
     Returns
     -------
@@ -103,15 +116,67 @@ def run_designs(vehicles, road, speeds, duration, event_window=EVENT_WINDOW,
     flags : ndarray of int, shape (D, S)
         What could not be evaluated (:mod:`halfcar.core.metrics` flags).
     """
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: allowed {', '.join(map(repr, METHODS))}")
     speeds = np.ascontiguousarray(speeds, dtype=float)
     h = road.reference_height
     if h == 0.0:
         raise ValueError("road: reference height is 0 m; the metrics are normalised by it")
-    asms = [assemble(v) for v in vehicles]
-    out, _, status, flags = run_assembled(
-        asms, [metric_observers(a) for a in asms], np.array([v.wheelbase for v in vehicles]),
-        road, speeds, duration, event_window, residual_window, peak_band * h, progress)
+    closed = []
+    if method != "integrator":
+        for i, v in enumerate(vehicles):
+            reason = closed_form_reason(v, road)
+            if reason is None:
+                closed.append(i)
+            elif method == "closed-form":
+                raise ValueError(f"method = 'closed-form': design {i} cannot run in closed "
+                                 f"form: {reason}")
+    general = sorted(set(range(len(vehicles))) - set(closed))
+    out = np.empty(speeds.shape + (kernel.N_METRICS,))
+    status = np.empty(speeds.shape, dtype=np.int64)
+    flags = np.empty(speeds.shape, dtype=np.int64)
+    total = len(vehicles) * speeds.shape[1]
+    report = _progress_reporter(progress, total)
+    if closed:
+        idx = np.array(closed)
+        sub = (np.empty((idx.size,) + out.shape[1:]),
+               np.empty((idx.size, speeds.shape[1]), dtype=np.int64),
+               np.empty((idx.size, speeds.shape[1]), dtype=np.int64))
+        run_closed_form([vehicles[i] for i in closed], road, speeds[idx], duration,
+                        event_window, residual_window, peak_band * h, *sub,
+                        progress=None if report is None else
+                        lambda done: report(done * speeds.shape[1]))
+        out[idx], status[idx], flags[idx] = sub
+    if general:
+        idx = np.array(general)
+        asms = [assemble(vehicles[i]) for i in general]
+        offset = len(closed) * speeds.shape[1]
+        o, _, st, fl = run_assembled(
+            asms, [metric_observers(a) for a in asms],
+            np.array([vehicles[i].wheelbase for i in general]), road, speeds[idx], duration,
+            event_window, residual_window, peak_band * h,
+            False if report is None else lambda done, _total, _label: report(offset + done))
+        out[idx], status[idx], flags[idx] = o, st, fl
+    if progress is True:
+        print(file=sys.stderr)
     return out, status, flags
+
+
+def _progress_reporter(progress, total):
+    """``report(done)`` for :func:`run_designs`'s ``progress``, or None."""
+    if callable(progress):
+        return lambda done: progress(done, total, "sweep")
+    if not progress:
+        return None
+    start = time.perf_counter()
+
+    def bar(done):
+        frac = done / total
+        eta = (time.perf_counter() - start) * (1 / frac - 1)
+        print(f"\rsweep [{'#' * int(30 * frac):<30}] {100 * frac:5.1f} %  "
+              f"{done} designs, {eta:5.0f} s left", end="", file=sys.stderr, flush=True)
+
+    return bar
 
 
 def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_window,
@@ -162,9 +227,8 @@ def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_wind
                a.br_f0.tobytes(), a.elem_a.tobytes(), a.elem_b.tobytes(),
                observers[i][0].shape)
         groups.setdefault(key, []).append(i)
-    start = time.perf_counter()
     done = 0
-    n_designs = len(asms)
+    report = _progress_reporter(progress, len(asms) * speeds.shape[1])
     for members in groups.values():
         idx = np.array(members)
         sub = (np.empty((idx.size,) + out.shape[1:]), np.zeros((idx.size,) + ride.shape[1:]),
@@ -174,14 +238,8 @@ def run_assembled(asms, observers, wheelbase, road, speeds, duration, event_wind
                                  wheelbase[idx], road, speeds[idx], duration, event_window,
                                  residual_window, band, ride_params, *sub):
             done += hi - lo
-            if callable(progress):
-                progress(done * speeds.shape[1], n_designs * speeds.shape[1], "sweep")
-            elif progress:
-                frac = done / n_designs
-                eta = (time.perf_counter() - start) * (1 / frac - 1)
-                print(f"\rsweep [{'#' * int(30 * frac):<30}] {100 * frac:5.1f} %  "
-                      f"{done * speeds.shape[1]} designs, {eta:5.0f} s left", end="",
-                      file=sys.stderr, flush=True)
+            if report is not None:
+                report(done * speeds.shape[1])
         out[idx], ride[idx], status[idx], flags[idx] = sub
     if progress is True:
         print(file=sys.stderr)
@@ -386,11 +444,33 @@ _FLAG_TEXT = (
 )
 
 
+def _cars(vehicle, ratios, third_name, third_values, keep_damping_ratio):
+    """The sweep's designs, third axis outermost."""
+    return [design(vehicle, k, third_name, value, keep_damping_ratio)
+            for value in third_values for k in ratios]
+
+
+def sweep_kernels(vehicle, road, stiffness_ratios, third=None, keep_damping_ratio=True,
+                  method="auto"):
+    """The kernel sets (:mod:`halfcar.simulation.jit_cache`) a :func:`sweep`
+    with these arguments runs: ``"closed-form sweep"``, ``"sweep"`` or both."""
+    name, values = (None, [math.nan]) if third is None else third
+    cars = _cars(vehicle, np.atleast_1d(stiffness_ratios), name, np.atleast_1d(values),
+                 keep_damping_ratio)
+    closed = method != "integrator" and [closed_form_reason(c, road) is None for c in cars]
+    out = []
+    if closed and any(closed):
+        out.append("closed-form sweep")
+    if not closed or not all(closed):
+        out.append("sweep")
+    return tuple(out)
+
+
 def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
           duration: float = 5.0, event_window: float = EVENT_WINDOW,
           residual_window: float = RESIDUAL_WINDOW, peak_band: float = PEAK_BAND,
           keep_damping_ratio: bool = True, progress=None, client=None, store=None,
-          resume: bool = False, chunk_size=None) -> "SweepResult":
+          resume: bool = False, chunk_size=None, method: str = "auto") -> "SweepResult":
     """Run every design of speed x stiffness ratio (x a third parameter).
 
     Parameters
@@ -434,6 +514,12 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
     chunk_size : int, optional
         With ``client``: designs per task (default about 32 tasks per worker,
         whole rows of speeds).
+    method : {"auto", "integrator", "closed-form"}
+        How the designs run (:func:`run_designs`): "auto" (default) each
+        uncoupled car on a step in closed form
+        (:mod:`halfcar.analysis.uncoupled`, the same metrics to round-off,
+        many times faster), every other in the integrator. A sweep on a
+        cluster runs "auto".
 
     Returns
     -------
@@ -441,6 +527,8 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
     """
     validate.instance("vehicle", vehicle, Vehicle)
     validate.instance("road", road, Road)
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: allowed {', '.join(map(repr, METHODS))}")
     speeds = validate.real_array("speeds", speeds, "m/s")
     ratios = validate.real_array("stiffness_ratios", stiffness_ratios, "")
     for name, arr, unit in (("speeds", speeds, "m/s"), ("stiffness_ratios", ratios, "")):
@@ -463,20 +551,21 @@ def sweep(vehicle: Vehicle, road: Road, speeds, stiffness_ratios, third=None,
     if client is not None:
         from halfcar.analysis.cluster_sweep import sweep_on_cluster
 
+        if method != "auto":
+            raise ValueError(f"method = {method!r}: a sweep on a cluster runs 'auto'")
         return sweep_on_cluster(client, vehicle, road, speeds, ratios, name, values, duration,
                                 event_window, residual_window, peak_band, keep_damping_ratio,
                                 progress, store, resume, chunk_size)
     if store is not None or resume or chunk_size is not None:
         raise ValueError("store, resume and chunk_size apply to a sweep on a Dask cluster: "
                          "pass client= too")
-    cars = [design(vehicle, k, name, value, keep_damping_ratio)
-            for value in values for k in ratios]
+    cars = _cars(vehicle, ratios, name, values, keep_damping_ratio)
     grid = np.broadcast_to(speeds, (len(cars), speeds.size))
     if progress is None:
         progress = len(cars) * speeds.size > 20000 and is_terminal(sys.stderr)
     t0 = time.perf_counter()
     out, status, flags = run_designs(cars, road, grid, duration, event_window,
-                                     residual_window, peak_band, progress)
+                                     residual_window, peak_band, progress, method)
     seconds = time.perf_counter() - t0
     shape = (values.size, ratios.size, speeds.size)
     metrics = {m: out[..., i].reshape(shape) for i, m in enumerate(METRICS)}

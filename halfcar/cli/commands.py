@@ -146,16 +146,18 @@ def cmd_sweep(args):
     from halfcar.analysis.chart_check import check_chart, check_table
     from halfcar.io.plots import sweep_figures
     from halfcar.io.hdf5 import write_sweep
-    from halfcar.analysis.sweep import sweep
+    from halfcar.analysis.sweep import sweep, sweep_kernels
 
     from halfcar.cli.cluster import DaskRun
 
     plan = _plan(args, "sweep")
     cluster = DaskRun(args, plan.results)  # --dask, --resume: checked before anything runs
-    say_if_compiling("sweep", helper=cluster.address is None)
-    progress = Progress(getattr(args, "quiet", False))
     scenario, spec = plan.scenario, plan.sweep
     case = scenario.cases[0]
+    say_if_compiling(*sweep_kernels(case.vehicle, case.road, spec.stiffness_ratios, spec.third,
+                                    spec.keep_damping_ratio),
+                     helper=cluster.address is None)
+    progress = Progress(getattr(args, "quiet", False))
     with cluster.sweep_options() as on_cluster:
         result = sweep(case.vehicle, case.road, spec.speeds, spec.stiffness_ratios,
                        third=spec.third, duration=case.duration,
@@ -441,7 +443,7 @@ def cmd_report(args):
     from halfcar.io.report import SECTIONS, write_report
 
     folder = _Path(args.output) if args.output else _Path("results") / "paper-check"
-    say_if_compiling("sweep")
+    say_if_compiling("sweep", "closed-form sweep")
     progress = Progress(getattr(args, "quiet", False))
     done = []
 

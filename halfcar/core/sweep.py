@@ -15,12 +15,15 @@ road schedule is built here per speed (rear delayed by l/v).
 
 import numpy as np
 
+from .axle import N_COLUMNS, step_segments, third_peak
+from .axle_pair import STACK_ROWS, heave_at, window_metrics
 from .integrator import integrate
 from .jit import jit
 from . import metrics as mt
 from .packed import OUT_INT_HEAD, OUT_REAL_HEAD, pack_tables
 from .regime import new_cache_buffers
 from .schedule import road_schedule
+from .status import EVENT_BUFFER_FULL
 from .tables import CarTables, RunTables
 
 #: Columns of the sweep's metric output: those of :func:`halfcar.core.metrics.finish`.
@@ -159,3 +162,100 @@ def sweep_designs(minv, elem_a, elem_b, n_branch, br_k, br_c, br_f0, br_imp,
             if code != 0:
                 for c in range(N_METRICS):
                     out[d, j, c] = np.nan
+
+
+@jit(nogil=True, entry=True, opt=3)
+def sweep_uncoupled(inv_mass, stiffness, c_ext, c_comp, wheelbase, speeds, road_start,
+                    height, level, band, duration, event_window, residual_window, n_rows,
+                    out, flags, status):
+    """:func:`sweep_designs` for uncoupled cars on a road step, in closed form.
+
+    Each design's axles are one-mass oscillators (a diagonal mass matrix);
+    their step responses (:mod:`halfcar.core.axle`) do not depend on the
+    speed, which only sets when each axle meets the step. So each axle's
+    half-cycles are built once per design and every speed reads its metrics
+    off them (:mod:`halfcar.core.axle_pair`): the same metrics, flags and
+    normalisation as :func:`sweep_designs` (:func:`halfcar.core.metrics.finish`).
+
+    Parameters
+    ----------
+    inv_mass, stiffness, c_ext, c_comp : ndarray, shape (D, 2)
+        Per design and axle (front, rear): 1 / corner mass (1/kg), spring
+        rate (N/m), damping in extension and compression (N s/m); every
+        regime underdamped.
+    wheelbase : ndarray, shape (D,)
+        m.
+    speeds : ndarray, shape (D, S)
+        m/s.
+    road_start : float
+        Distance of the step (m), >= 0.
+    height : float
+        The road's reference height (m), the metrics' normalisation.
+    level : float
+        The step (m, up > 0): the road's final height.
+    band : float
+        The peak count's hysteresis (m).
+    duration, event_window, residual_window : float
+        s.
+    n_rows : int
+        Rows of each axle's table: enough for the half-cycles of
+        ``duration`` (else the run's status is ``EVENT_BUFFER_FULL``).
+    out : ndarray, shape (D, S, N_METRICS)
+    flags, status : ndarray of int, shape (D, S)
+        Written, as :func:`sweep_designs` writes them.
+    """
+    n_designs = speeds.shape[0]
+    n_speeds = speeds.shape[1]
+    params = np.zeros(mt.N_PARAMS)
+    acc = np.zeros(mt.ACC_SIZE)
+    finished = np.zeros(mt.N_FINISHED)
+    stack = np.empty((STACK_ROWS, 9))
+    t_front_rows = np.empty((n_rows, N_COLUMNS))
+    t_rear_rows = np.empty((n_rows, N_COLUMNS))
+    slack = 1e-12 * max(duration, 1.0)  # as finish() allows a window's end
+    # The rows cover every local time a window can reach (the inputs are at
+    # t >= 0, the windows end by duration + slack).
+    horizon = duration + 2.0 * slack
+    for d in range(n_designs):
+        n_front = step_segments(inv_mass[d, 0], stiffness[d, 0], c_ext[d, 0], c_comp[d, 0],
+                                level, horizon, t_front_rows)
+        n_rear = step_segments(inv_mass[d, 1], stiffness[d, 1], c_ext[d, 1], c_comp[d, 1],
+                               level, horizon, t_rear_rows)
+        for j in range(n_speeds):
+            v = speeds[d, j]
+            t_front = road_start / v
+            t_rear = (road_start + wheelbase[d]) / v
+            mt.set_params(params, t_front, t_rear, event_window, residual_window, level, band)
+            mt.reset_metric_acc(acc)
+            code = 0
+            if n_front < 0 or n_rear < 0:
+                code = EVENT_BUFFER_FULL
+            else:
+                count_f, tau_f, heave_f = third_peak(t_front_rows, n_front, level, band,
+                                                     duration - t_front)
+                count_r, tau_r, _ = third_peak(t_rear_rows, n_rear, level, band,
+                                               duration - t_rear)
+                acc[mt.N_FRONT] = count_f
+                acc[mt.N_REAR] = count_r
+                acc[mt.T_END] = duration
+                if count_f >= 3.0:
+                    t3 = t_front + tau_f
+                    acc[mt.T3F] = t3
+                    acc[mt.X1] = heave_f
+                    acc[mt.X2] = heave_at(t_rear_rows, n_rear, t_rear, level, t3)
+                    if t3 + residual_window <= duration + slack:
+                        acc[mt.RES_SUM] = window_metrics(
+                            t_front_rows, n_front, t_front, t_rear_rows, n_rear, t_rear, t3,
+                            t3 + residual_window, False, stack)[0]
+                if count_r >= 3.0:
+                    acc[mt.T3R] = t_rear + tau_r
+                if t_rear + event_window <= duration + slack:
+                    ev_sum, ev_peak = window_metrics(
+                        t_front_rows, n_front, t_front, t_rear_rows, n_rear, t_rear, t_rear,
+                        t_rear + event_window, True, stack)
+                    acc[mt.EV_SUM] = ev_sum
+                    acc[mt.EV_PEAK] = ev_peak
+            status[d, j] = code
+            flags[d, j] = mt.finish(acc, params, height, finished)
+            for c in range(mt.N_FINISHED):
+                out[d, j, c] = finished[c] if code == 0 else np.nan

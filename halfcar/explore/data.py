@@ -116,13 +116,14 @@ def speed_curve(design, model):
     """The residual pitch RMS against speed of the design's car (see
     :class:`Frame`). The sweep keeps the rear spring and damper as they are
     (the rear stiffness ``(k2/k1) k1`` is the design's, bit for bit), so its
-    point at the design's speed is the design's residual pitch."""
+    point at the design's speed is the design's residual pitch (both in
+    the integrator: a closed-form sweep would agree to round-off only)."""
     speeds = curve_speeds(design)
     try:
         result = sweep(model.vehicle, model.road, speeds / 3.6, [design.stiffness_ratio],
                        duration=design.duration, event_window=design.event_window,
                        residual_window=design.residual_window, peak_band=design.peak_band,
-                       keep_damping_ratio=False, progress=False)
+                       keep_damping_ratio=False, progress=False, method="integrator")
     except ValueError as err:  # the road at the range's ends (a schedule check)
         return {"speed_kmh": np.array([]), "residual": np.array([]), "note": str(err)}
     return {"speed_kmh": speeds, "residual": result.metrics["residual_pitch_rms"][0, 0],

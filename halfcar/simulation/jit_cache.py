@@ -12,14 +12,18 @@ def _kernels(command):
     from halfcar.core import integrator, outputs, sweep
 
     # The kernels a command calls from Python; each one's cache entry holds
-    # the kernels it calls in turn. A sweep never calls the Python entry.
+    # the kernels it calls in turn. A sweep never calls the Python entry; a
+    # sweep of uncoupled cars on a step runs in closed form, a kernel apart
+    # (halfcar.analysis.uncoupled), so each set is checked on its own.
     kernels = {"simulate": (integrator.integrate, outputs.reconstruct),
-               "sweep": (sweep.sweep_designs,)}
+               "sweep": (sweep.sweep_designs,),
+               "closed-form sweep": (sweep.sweep_uncoupled,)}
     return kernels[command]
 
 
 def is_cached(command):
-    """True if every kernel of ``command`` (``"simulate"`` or ``"sweep"``) has
+    """True if every kernel of ``command`` (``"simulate"``, ``"sweep"`` or
+    ``"closed-form sweep"``) has
     a compiled version in numba's cache for this source: its own file's, and
     that of all of halfcar.core (the last part of each entry's key,
     :data:`halfcar.core.jit.CORE_SOURCE`)."""

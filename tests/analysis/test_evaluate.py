@@ -24,12 +24,14 @@ def sedan(ratio=0.0):
 
 def test_flat_ride_metrics_equal_the_sweep_bit_for_bit():
     """Same designs, same kernel: the evaluator's flat-ride metrics are the
-    sweep's, exactly (the sweep's rear spring and damper rule is the
-    variables' rule for vehicle.rear.stiffness_ratio)."""
+    integrator sweep's, exactly (the sweep's rear spring and damper rule is
+    the variables' rule for vehicle.rear.stiffness_ratio). (The default
+    sweep of this uncoupled car runs in closed form: tests/analysis/test_uncoupled.py.)"""
     car = sedan()
     ratios = np.linspace(0.8, 1.6, 9)
     speed = 30 / 3.6
-    sw = sweep(car, hc.Step(0.05), [speed], ratios, duration=5.0, progress=False)
+    sw = sweep(car, hc.Step(0.05), [speed], ratios, duration=5.0, progress=False,
+               method="integrator")
     ev = evaluate(car, hc.Step(0.05), speed, {"vehicle.rear.stiffness_ratio": ratios},
                   metrics=METRICS, duration=5.0)
     assert np.all(ev.status == 0)

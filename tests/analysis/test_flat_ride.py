@@ -47,7 +47,10 @@ def test_metrics_equal_the_sweeps():
     road = hc.Step(H, at=0.5)
     cars = [corner_car(rear_frequency=f) for f in (1.1, 1.25, 1.4)] + [coupled_bilinear_car()]
     speeds = np.array([[20.0, 28.0, 60.0]]) / 3.6
-    out, status, _ = run_designs(cars, road, np.repeat(speeds, len(cars), 0), 6.0)
+    # The integrator's sweep kernel (the closed form of the uncoupled cars
+    # agrees to round-off: tests/analysis/test_uncoupled.py).
+    out, status, _ = run_designs(cars, road, np.repeat(speeds, len(cars), 0), 6.0,
+                                 method="integrator")
     assert np.all(status == 0)
     names = ("sync_height_error", "sync_time_error", "residual_pitch_rms", "event_pitch_rms",
              "event_pitch_peak", "third_peak_time")

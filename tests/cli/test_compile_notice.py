@@ -45,7 +45,7 @@ def test_an_empty_cache_is_seen(tmp_path):
         assert out.stdout.strip() == "False", out.stderr
 
 
-@pytest.mark.parametrize("command", ["simulate", "sweep"])
+@pytest.mark.parametrize("command", ["simulate", "sweep", "closed-form sweep"])
 def test_the_notice_checks_the_kernels_a_command_uses(command):
     # The notice names what a command will compile: each kernel it checks
     # must be one the command calls from Python (then numba caches it), or
@@ -56,7 +56,9 @@ def test_the_notice_checks_the_kernels_a_command_uses(command):
     # numba's own caching, timed by benchmarks/cold_start.py.)
     call = {"simulate": "hc.simulate(car, hc.Step(0.05), 10.0, 1.0, 1e-2).front_acceleration",
             "sweep": ("sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), "
-                      "duration=2.0, progress=False)")}[command]
+                      "duration=2.0, progress=False, method='integrator')"),
+            "closed-form sweep": ("sweep(car, hc.Step(0.05), np.array([8.0]), np.array([1.0]), "
+                                  "duration=2.0, progress=False)")}[command]
     code = ("import numpy as np, halfcar as hc; "
             "from halfcar.analysis.sweep import sweep; "
             "from halfcar.simulation.jit_cache import _kernels; "
