@@ -8,14 +8,12 @@ grows with the grid, not with the duration. An uncoupled car on a road step
 (:mod:`halfcar.analysis.uncoupled`), unless ``method="integrator"``.
 """
 
-import concurrent.futures
 import dataclasses
 import math
 import sys
 import time
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from halfcar.base import validate
@@ -25,6 +23,7 @@ from halfcar.core import metrics as core_metrics
 from halfcar.core import sweep as kernel
 from halfcar.model.damper import Damper
 from halfcar.model.suspension import critical_damping
+from halfcar.analysis.blocks import block_ranges, run_blocks, thread_count
 from halfcar.analysis.uncoupled import METHODS, closed_form_reason, run_closed_form
 from halfcar.analysis.flat_ride import EVENT_WINDOW, PEAK_BAND, RESIDUAL_WINDOW
 from halfcar.model.road import Road, profile_breakpoints, schedule
@@ -273,29 +272,11 @@ def _run_group(asms, observers, wheelbase, road, speeds, duration, event_window,
         return lo, hi
 
     n = len(asms)
-    # numba's thread count (NUMBA_NUM_THREADS, numba.set_num_threads: one in
-    # a Dask task) is the number of threads.
-    n_threads = min(numba.get_num_threads(), n)
-    # Designs differ in cost (a stiffer rear switches more often): the
-    # threads take small blocks as they finish, not fixed shares. A block
-    # call costs some 20 us; a design's runs cost 50 us each.
+    n_threads = thread_count(n)
+    # A block call costs some 20 us; a design's runs cost 50 us each (a
+    # stiffer rear switches more often).
     block = max(1, min(64, n // (8 * n_threads), 4096 // speeds.shape[1]))
-    ranges = [(lo, min(lo + block, n)) for lo in range(0, n, block)]
-    if n_threads <= 1:
-        for lo, hi in ranges:
-            yield run_block(lo, hi)
-        return
-    with concurrent.futures.ThreadPoolExecutor(n_threads, "halfcar-sweep") as pool:
-        futures = [pool.submit(run_block, lo, hi) for lo, hi in ranges]
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                yield future.result()
-        finally:
-            # Interrupted (Ctrl-C, an error, the caller stops): the blocks
-            # not started are dropped; the running ones finish (a kernel
-            # cannot be stopped) within a block's time.
-            for future in futures:
-                future.cancel()
+    yield from run_blocks(run_block, block_ranges(n, block), n_threads)
 
 
 @dataclass(frozen=True, eq=False)

@@ -19,12 +19,11 @@ diagonal mass matrix, both damper regimes of each axle underdamped
 >= 0. Every other design goes to the general integrator.
 """
 
-import concurrent.futures
 import math
 
-import numba
 import numpy as np
 
+from halfcar.analysis.blocks import block_ranges, run_blocks, thread_count
 from halfcar.core import sweep as kernel
 from halfcar.model.damper import Damper
 from halfcar.model.road import Step
@@ -110,24 +109,11 @@ def run_closed_form(vehicles, road, speeds, duration, event_window, residual_win
         return hi - lo
 
     n = len(vehicles)
-    n_threads = min(numba.get_num_threads(), n)
+    n_threads = thread_count(n)
     # A design's speeds cost some 4 us each: blocks of about 10 ms.
     block = max(1, min(256, n // (8 * n_threads), 2500 // speeds.shape[1] + 1))
-    ranges = [(lo, min(lo + block, n)) for lo in range(0, n, block)]
     done = 0
-    if n_threads <= 1:
-        for lo, hi in ranges:
-            done += run_block(lo, hi)
-            if progress is not None:
-                progress(done)
-        return
-    with concurrent.futures.ThreadPoolExecutor(n_threads, "halfcar-sweep") as pool:
-        futures = [pool.submit(run_block, lo, hi) for lo, hi in ranges]
-        try:
-            for future in concurrent.futures.as_completed(futures):
-                done += future.result()
-                if progress is not None:
-                    progress(done)
-        finally:
-            for future in futures:
-                future.cancel()
+    for count in run_blocks(run_block, block_ranges(n, block), n_threads):
+        done += count
+        if progress is not None:
+            progress(done)
