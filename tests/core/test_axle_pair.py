@@ -2,7 +2,7 @@
 
 The rows here are written by hand (any damped exponentials, not only step
 responses), so the integral and the peak are tested as what they are: of
-the function the rows define. Oracles: scipy ``quad`` (epsabs 1e-16) of
+the function the rows define. Oracles: scipy ``quad`` (to 1e-15 of the scale below) of
 ``d^2`` on each smooth piece, and the largest ``|d|`` by a dense grid
 refined with ``minimize_scalar`` (xatol 1e-13). Tolerances: integrals
 1e-13 of ``int (|u1| + |u2|)^2``, peaks 1e-13 m (against a 1e-12 m refined
@@ -50,9 +50,12 @@ def oracle(front, t_front, rear, t_rear, a, b):
     d = lambda t: ur(t) - uf(t)
     cuts = sorted({a, b} | {t for t in np.concatenate([t_front + front[1:, 0],
                                                        t_rear + rear[1:, 0]]) if a < t < b})
-    total = sum(quad(lambda t: d(t) ** 2, lo, hi, epsabs=1e-16, epsrel=1e-14, limit=200)[0]
-                for lo, hi in zip(cuts[:-1], cuts[1:]))
     scale = sum(quad(lambda t: (abs(ur(t)) + abs(uf(t))) ** 2, lo, hi, limit=200)[0]
+                for lo, hi in zip(cuts[:-1], cuts[1:]))
+    # To 1e-15 of the scale (a hundredth of the test's tolerance): an
+    # integral near zero has no relative accuracy to ask for.
+    total = sum(quad(lambda t: d(t) ** 2, lo, hi, epsabs=1e-15 * scale / len(cuts),
+                     epsrel=1e-13, limit=200)[0]
                 for lo, hi in zip(cuts[:-1], cuts[1:]))
     grid = np.linspace(a, b, 4001)
     values = np.abs([d(t) for t in grid])
